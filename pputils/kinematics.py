@@ -1,0 +1,100 @@
+"""Unicycle kinematics and the coordinates the laws are written in.
+
+* :func:`unicycle` is the model (2.1).
+* :func:`to_goal_frame` expresses a pose in the frame of a goal pose (x_d, y_d, theta_d),
+  so that every law can regulate to an arbitrary goal as if it were the origin.
+* :func:`polar` is the change of variables (3.1), angles wrapped to (-pi, pi].
+* :func:`tracking_error` is the rotated error e of chapter 4, and
+  :func:`tracking_error_rates` its dynamics, derived here from (2.1)
+  (not copied from the printed (4.3), which has a sign error: see the errata page).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+ArrayLike = float | np.ndarray
+
+__all__ = ["wrap", "unicycle", "to_goal_frame", "from_goal_frame", "polar", "polar_rates",
+           "tracking_error", "tracking_error_rates"]
+
+
+def wrap(angle: ArrayLike) -> ArrayLike:
+    """Wrap an angle to (-pi, pi]."""
+    a = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+    # np.mod maps +pi to -pi; the thesis' convention (and ours) keeps +pi
+    a = np.where(a == -np.pi, np.pi, a)
+    return a if np.ndim(a) else float(a)
+
+
+def unicycle(theta: ArrayLike, v: ArrayLike, omega: ArrayLike) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Kinematic unicycle (2.1): returns (x_dot, y_dot, theta_dot)."""
+    return v * np.cos(theta), v * np.sin(theta), omega
+
+
+def to_goal_frame(x: ArrayLike, y: ArrayLike, theta: ArrayLike,
+                  goal: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Pose expressed in the goal frame: the goal becomes (0, 0, 0).
+
+    The heading is *not* wrapped here (the simulation integrates a continuous theta).
+    """
+    xd, yd, thd = goal
+    c, s = np.cos(thd), np.sin(thd)
+    dx, dy = x - xd, y - yd
+    return c * dx + s * dy, -s * dx + c * dy, theta - thd
+
+
+def from_goal_frame(xg: ArrayLike, yg: ArrayLike, thg: ArrayLike,
+                    goal: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Inverse of :func:`to_goal_frame`."""
+    xd, yd, thd = goal
+    c, s = np.cos(thd), np.sin(thd)
+    return xd + c * xg - s * yg, yd + s * xg + c * yg, thg + thd
+
+
+def polar(x: ArrayLike, y: ArrayLike, theta: ArrayLike) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Polar coordinates (3.1) of a pose already in the goal frame.
+
+    r = sqrt(x^2 + y^2); gamma = atan2(y, x) - theta + pi; delta = gamma + theta,
+    with gamma and delta wrapped to (-pi, pi]. gamma is the angle from the heading to
+    the vector pointing from the robot to the goal; delta the angle of that vector
+    (shifted by pi) from the x axis. At r = 0 both angles are undefined: callers stop
+    before that (see :func:`pputils.simulate`).
+    """
+    r = np.hypot(x, y)
+    gamma = wrap(np.arctan2(y, x) - theta + np.pi)
+    delta = wrap(gamma + theta)
+    return r, gamma, delta
+
+
+def polar_rates(r: ArrayLike, gamma: ArrayLike, v: ArrayLike, omega: ArrayLike) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Polar kinematics (3.2): (r_dot, gamma_dot, delta_dot)."""
+    s = np.sin(gamma) / r * v
+    return -v * np.cos(gamma), s - omega, s
+
+
+def tracking_error(x: ArrayLike, y: ArrayLike, theta: ArrayLike,
+                   xd: ArrayLike, yd: ArrayLike = 0.0, thd: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Rotated tracking error of chapter 4 (definition below (4.2)).
+
+    e = R(theta) [x_d - x, y_d - y, theta_d - theta]^T, with e3 wrapped to (-pi, pi].
+    """
+    c, s = np.cos(theta), np.sin(theta)
+    dx, dy = xd - x, yd - y
+    return c * dx + s * dy, -s * dx + c * dy, wrap(thd - theta)
+
+
+def tracking_error_rates(e1: ArrayLike, e2: ArrayLike, e3: ArrayLike, v: ArrayLike, omega: ArrayLike,
+                         vd: ArrayLike, omega_d: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Error dynamics obtained by differentiating :func:`tracking_error` along (2.1).
+
+    With the reference moving as a unicycle (x_d' = v_d cos theta_d, y_d' = v_d sin theta_d,
+    theta_d' = omega_d)::
+
+        e1' = v_d cos e3 - v + omega e2
+        e2' = v_d sin e3 - omega e1      # printed (4.3) has "+ e1 omega"
+        e3' = omega_d - omega
+
+    The sign of the ``omega e1`` term is the one the derivation (D.2) gives; the
+    test-suite checks it against finite differences of :func:`tracking_error`.
+    """
+    return vd * np.cos(e3) - v + omega * e2, vd * np.sin(e3) - omega * e1, omega_d - omega

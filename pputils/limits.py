@@ -1,0 +1,38 @@
+"""Ratios that are 0/0 at a singular point of a law, evaluated through their limits.
+
+Each function is smooth through the singular point, because it is written with
+``numpy.sinc`` (sinc(x) = sin(pi x)/(pi x), exactly 1 at x = 0) instead of a division.
+The test-suite compares each one at the singular point with a nearby regular point.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+ArrayLike = float | np.ndarray
+
+__all__ = ["sin_over", "sincos_over", "sin2_over", "sin_ratio"]
+
+
+def sin_over(x: ArrayLike) -> ArrayLike:
+    """sin(x)/x, equal to 1 at x = 0 (used by (4.2))."""
+    return np.sinc(np.asarray(x) / np.pi)
+
+
+def sincos_over(x: ArrayLike) -> ArrayLike:
+    """sin(x) cos(x) / x = sin(2x)/(2x), equal to 1 at x = 0 (used by (3.3), (3.5))."""
+    return np.sinc(2.0 * np.asarray(x) / np.pi)
+
+
+def sin2_over(x: ArrayLike) -> ArrayLike:
+    """sin(x)**2 / x, equal to 0 at x = 0 (used by (3.5))."""
+    x = np.asarray(x)
+    return np.sin(x) * np.sinc(x / np.pi)
+
+
+def sin_ratio(x: ArrayLike, rho: ArrayLike) -> ArrayLike:
+    """sin(x) / sin(x/rho), equal to rho at x = 0 (C.4, D.2).
+
+    Valid while |x/rho| < pi, which the barrier laws guarantee (|x/rho| < pi/2).
+    """
+    x = np.asarray(x)
+    return rho * np.sinc(x / np.pi) / np.sinc(x / (rho * np.pi))

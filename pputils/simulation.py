@@ -1,0 +1,470 @@
+"""Closed-loop simulation of the true unicycle under any law of :mod:`pputils.laws`.
+
+The state integrated is the robot's Cartesian pose (x, y, theta) in the world frame,
+plus the law's own states (the DFL integrator xi, or the reference generator of
+chapter 4). At every evaluation the law *reads its coordinates from the pose*, as a
+robot would: polar coordinates (3.1) or the rotated error of chapter 4 are recomputed
+from (x, y, theta) and the goal, never integrated.
+
+The pose is integrated in the goal's frame (a Cartesian frame with its origin at the
+goal; the kinematics (2.1) are the same in every such frame) and mapped back to the
+world frame for output. The position components get a tiny absolute tolerance
+(``ATOL_POS``), so that the angles computed from them stay accurate while r shrinks:
+the polar laws' angles keep converging after the position has (their (gamma, delta)
+dynamics do not depend on r), and a coarse tolerance would stall them at r ~ 1e-6.
+
+Integration: ``scipy.integrate.solve_ivp`` with ``LSODA`` (rtol 1e-8, atol 1e-10) by default.
+The choice was measured (``bench/`` and the tests): the barrier laws turn stiff when a
+coordinate nears its bound or when k2 is large, where LSODA switches to its BDF mode,
+while the smooth phases are handled by its Adams mode; RK45 at the same accuracy needed
+many more evaluations on 3.5 and 3.16. A right-hand side that is not finite (a stage
+outside a barrier) makes the integrator shrink the step; a bound crossing in an accepted
+step is caught by an event and reported with its time.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import performance as pf
+from . import references as refs
+from .kinematics import from_goal_frame, polar, to_goal_frame, tracking_error, wrap
+from .laws import Law, get_law
+
+__all__ = ["simulate", "SimulationResult", "SimulationError", "BoundViolation", "prepare", "closed_loop"]
+
+#: default integrator settings (see the module docstring)
+METHOD = "LSODA"
+RTOL = 1e-8
+ATOL = 1e-10
+#: absolute tolerance on the two position components (see the module docstring)
+ATOL_POS = 1e-16
+#: distance below which polar coordinates are treated as singular (3.1)
+R_MIN = 1e-12
+
+
+class SimulationError(RuntimeError):
+    """The integration could not continue (non-finite value, step-size collapse)."""
+
+    def __init__(self, message: str, t: float):
+        super().__init__(message)
+        self.t = t
+
+
+class BoundViolation(SimulationError):
+    """A trajectory left a performance bound that the law should guarantee."""
+
+    def __init__(self, message: str, t: float, coordinate: str):
+        super().__init__(message, t)
+        self.coordinate = coordinate
+
+
+# ----------------------------------------------------------------------------- set-up
+
+@dataclass(frozen=True)
+class Setup:
+    """Everything fixed before integration: the law, its resolved parameters, the initial state."""
+
+    law: Law
+    reference: str | None
+    p: dict
+    goal: tuple[float, float, float]
+    q0: tuple[float, float, float]
+    y0: np.ndarray
+    t_final: float
+
+
+def _floats(name: str, value, n: int) -> tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {n} numbers, got {value!r}") from None
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        raise ValueError(f"{name} must be {n} finite numbers, got {value!r}")
+    return out
+
+
+def _context(q0, goal) -> dict:
+    """Initial coordinates that parameter defaults may depend on."""
+    xg, yg, thg = to_goal_frame(q0[0], q0[1], q0[2], goal)
+    r, g, d = polar(xg, yg, thg)
+    return {"xg": float(xg), "yg": float(yg), "thg": float(thg), "r": float(r), "gamma": float(g), "delta": float(d),
+            "dfl_rho0": 2.0 * max(abs(xg), abs(yg)) or 1.0,
+            # xi(0): how far the goal lies ahead along the initial heading
+            "xi0": float(-math.cos(thg) * xg - math.sin(thg) * yg)}
+
+
+def prepare(law: "str | Law", q0, goal=(0.0, 0.0, 0.0), reference: str | None = None,
+            t_final: float | None = None, **params) -> Setup:
+    """Validate the input and resolve the parameters; raises ``ValueError`` naming the violated condition."""
+    law = get_law(law)
+    q0 = _floats("q0", q0, 3)
+    goal = _floats("goal", goal, 3)
+    if law.family == "tv":
+        reference = "heating" if reference is None else reference
+        if reference not in refs.REFERENCES:
+            raise ValueError(f"reference must be 'heating' (4.4) or 'oscillator' (4.8)-(4.9), got {reference!r}")
+    elif reference not in (None, "none"):
+        raise ValueError(f"law {law.key} takes no reference generator (only the chapter-4 laws do), got {reference!r}")
+    else:
+        reference = None
+    defaults = law.defaults[reference or "none"]
+    unknown = sorted(set(params) - set(defaults))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {', '.join(unknown)} for law {law.key}"
+                         f"{' with ' + reference if reference else ''}; known: {', '.join(defaults)}")
+    c0 = _context(q0, goal)
+    p: dict[str, float] = {}
+    for name, default in defaults.items():
+        value = params.get(name, default)
+        if callable(value):
+            value = value(c0)
+        try:
+            p[name] = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"parameter {name} must be a number, got {value!r}") from None
+        if not math.isfinite(p[name]):
+            raise ValueError(f"parameter {name} = {p[name]!r} must be finite")
+    if law.family == "dfl" and "xi0" not in params and p["xi0"] == 0:
+        raise ValueError("the goal is abeam of the initial heading, so the default xi(0) (distance to the goal "
+                         "along the heading) is 0, where the DFL map is singular: set xi0")
+    if law.checks:
+        law.checks(p)
+    if reference:
+        refs.check(reference, p)
+    if law.family == "dfl":
+        p["sx"] = 1.0 if c0["xg"] >= 0 else -1.0
+        p["sy"] = 1.0 if c0["yg"] >= 0 else -1.0
+    if law.family == "polar" and c0["r"] == 0:
+        raise ValueError("q0 is at the goal position (r = 0), where the polar coordinates (3.1) are undefined")
+    if t_final is None:
+        t_final = law.t_final[reference or "none"]
+    t_final = float(t_final)
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final = {t_final!r} must be a positive finite number")
+    aux0: list[float] = []
+    if law.family == "dfl":
+        aux0 = [p["xi0"]]
+    elif law.family == "tv":
+        aux0 = refs.initial_state(reference, p)
+    y0 = np.array([c0["xg"], c0["yg"], c0["thg"], *aux0], dtype=float)  # pose in the goal frame
+    setup = Setup(law, reference, p, goal, q0, y0, t_final)
+    _check_feasible(setup)
+    return setup
+
+
+def _check_feasible(s: Setup) -> None:
+    if s.law.bounds is None:
+        return
+    coords = closed_loop(s, 0.0, s.y0)[3]
+    for name, (lo, hi) in s.law.bounds(0.0, s.p).items():
+        value = float(coords[name])
+        if not (float(lo) < value < float(hi)):
+            eq = s.law.equations.get("bound", "")
+            raise ValueError(f"infeasible initial pose for law {s.law.key}: {name}(0) = {value:.6g} must lie "
+                             f"strictly inside ({float(lo):.6g}, {float(hi):.6g}) {eq}")
+
+
+# ----------------------------------------------------------------------------- closed loop
+
+def closed_loop(s: Setup, t, y) -> tuple[Any, Any, list, dict]:
+    """Evaluate the law from the state: returns (v, omega, aux_rates, coordinates).
+
+    ``y`` holds the pose in the goal frame and the law's own states. Elementwise in
+    numpy, so ``y`` may be one state (shape (n,)) or a batch (shape (n, N)).
+    """
+    law, p = s.law, s.p
+    xg, yg, thg = y[0], y[1], y[2]
+    if law.family == "polar":
+        r, g, d = polar(xg, yg, thg)
+        v, w = law.control(t, r, g, d, p)
+        return v, w, [], {"r": r, "gamma": g, "delta": d}
+    if law.family == "tv":
+        aux = [y[3 + i] for i in range(refs.n_states(s.reference))]
+        e1, e2, e3 = tracking_error(xg, yg, thg, aux[0])
+        vd = refs.velocity(s.reference, t, aux, e2, p)
+        u1, u2 = law.control(t, e1, e2, e3, vd, p)
+        v = vd * np.cos(e3) - u1
+        w = -u2  # omega_d = 0
+        return v, w, refs.state_rates(s.reference, aux, vd, p), {"e1": e1, "e2": e2, "e3": e3, "xd": aux[0], "vd": vd}
+    # dfl: e = position in the goal frame, e' = xi (cos, sin) of the heading in that frame
+    xi = y[3]
+    c, sn = np.cos(thg), np.sin(thg)
+    dex, dey = xi * c, xi * sn
+    u1, u2 = law.control(t, xg, yg, dex, dey, p)
+    a = u1 * c + u2 * sn
+    w = (u2 * c - u1 * sn) / xi
+    return xi, w, [a], {"ex": xg, "ey": yg, "dex": dex, "dey": dey, "xi": xi}
+
+
+def _rhs(s: Setup) -> Callable:
+    def f(t, y):
+        v, w, aux_rates, _ = closed_loop(s, t, y)
+        out = np.empty_like(y)
+        out[0] = v * np.cos(y[2])
+        out[1] = v * np.sin(y[2])
+        out[2] = w
+        out[3:] = aux_rates
+        if not np.all(np.isfinite(out)):
+            out[:] = np.nan  # makes the integrator reject the step
+        return out
+    return f
+
+
+def _settled(s: Setup, y, v, w, tol: float) -> float:
+    """Negative when the robot is at the goal within ``tol`` and at rest (|v| + |omega| < tol).
+
+    Only the speed counts for the DFL laws, which do not regulate the heading.
+    """
+    err = np.hypot(y[0], y[1])
+    if s.law.regulates_heading:
+        return float(max(err + abs(wrap(y[2])), abs(v) + abs(w)) - tol)
+    return float(max(err, abs(v)) - tol)
+
+
+# ----------------------------------------------------------------------------- result
+
+@dataclass
+class SimulationResult:
+    """Trajectory and diagnostics of one simulation (arrays sampled on a uniform grid).
+
+    Attributes
+    ----------
+    t, x, y, theta, v, omega : ndarray
+        Time, world-frame pose and inputs.
+    coords : dict of ndarray
+        The law's own coordinates: ``r, gamma, delta`` (polar), ``e1, e2, e3, xd, vd``
+        (time-varying) or ``ex, ey, dex, dey, xi`` (DFL). Also readable as attributes
+        (``res.gamma``).
+    perf : dict of ndarray
+        Each performance function in use (``rho``, ``rho_r``, ``rho_g`` ...).
+    bounds : dict of (ndarray, ndarray)
+        Lower and upper bound of each bounded coordinate.
+    V, Vdot_claim : ndarray
+        The law's Lyapunov function, and the derivative the thesis claims, along the trajectory.
+    status : {"goal", "t_final", "singular"}
+        Why the integration stopped.
+    """
+
+    law: str
+    reference: str | None
+    params: dict
+    q0: tuple
+    goal: tuple
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    coords: dict
+    perf: dict
+    bounds: dict
+    V: np.ndarray
+    Vdot_claim: np.ndarray
+    status: str
+    message: str
+    nfev: int = 0
+    regulates_heading: bool = True
+    extra: dict = field(default_factory=dict)
+
+    def __getattr__(self, name: str):
+        for d in ("coords", "perf"):
+            table = self.__dict__.get(d, {})
+            if name in table:
+                return table[name]
+        raise AttributeError(name)
+
+    @property
+    def goal_error(self) -> np.ndarray:
+        """Distance to the goal position plus |heading error| (heading left out for the DFL laws)."""
+        xg, yg, thg = to_goal_frame(self.x, self.y, self.theta, self.goal)
+        err = np.hypot(xg, yg)
+        return err + np.abs(wrap(thg)) if self.regulates_heading else err
+
+    def time_to_goal(self, tol: float = 0.01) -> float | None:
+        """First time the goal error falls below ``tol`` (linear interpolation), or None."""
+        err = self.goal_error
+        idx = np.flatnonzero(err < tol)
+        if idx.size == 0:
+            return None
+        i = int(idx[0])
+        if i == 0:
+            return 0.0
+        e0, e1 = err[i - 1], err[i]
+        return float(self.t[i - 1] + (self.t[i] - self.t[i - 1]) * (e0 - tol) / (e0 - e1))
+
+    def margins(self) -> dict:
+        """Smallest distance of each bounded coordinate to its bounds, and when it happened."""
+        out = {}
+        for name, (lo, hi) in self.bounds.items():
+            c = self.coords[name]
+            m = np.minimum(c - lo, hi - c)
+            i = int(np.argmin(m))
+            out[name] = {"margin": float(m[i]), "t": float(self.t[i]), "respected": bool(np.all(m > 0))}
+        return out
+
+    def summary(self, tol: float = 0.01) -> dict:
+        """The JSON summary printed by the command line."""
+        ttg = self.time_to_goal(tol)
+        return {
+            "law": self.law,
+            "reference": self.reference,
+            "q0": list(self.q0),
+            "goal": list(self.goal),
+            "params": {k: v for k, v in self.params.items() if k not in ("sx", "sy")},
+            "status": self.status,
+            "t_end": float(self.t[-1]),
+            "final_pose": [float(self.x[-1]), float(self.y[-1]), float(self.theta[-1])],
+            "final_goal_error": float(self.goal_error[-1]),
+            "time_to_goal": ttg,
+            "goal_tolerance": tol,
+            "peak_abs_v": float(np.max(np.abs(self.v))),
+            "peak_abs_omega": float(np.max(np.abs(self.omega))),
+            "bounds": self.margins(),
+        }
+
+
+# ----------------------------------------------------------------------------- simulate
+
+def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
+             reference: str | None = None, *, method: str = METHOD, rtol: float = RTOL, atol: float = ATOL,
+             dt: float = 0.01, stop_tol: float = 1e-3, **params) -> SimulationResult:
+    """Simulate the unicycle (2.1) under ``law`` from the pose ``q0``.
+
+    Parameters
+    ----------
+    law : str or Law
+        A key of :data:`pputils.LAWS` (``"3.16"``) or a :class:`~pputils.laws.Law`.
+    q0 : (x0, y0, theta0)
+        Initial pose in the world frame (m, m, rad).
+    t_final : float, optional
+        Simulated time; default: the law's value for its main thesis figure.
+    goal : (x_d, y_d, theta_d)
+        Goal pose; the laws are applied in the goal frame.
+    reference : {"heating", "oscillator"}, optional
+        Desired-velocity generator of the chapter-4 laws ((4.4) or (4.8)-(4.9)); default heating.
+    method, rtol, atol : optional
+        Passed to ``solve_ivp``.
+    dt : float
+        Output sampling step (the integrator chooses its own steps).
+    stop_tol : float
+        The run stops when |position error| + |heading error| < stop_tol and the robot is
+        at rest, |v| + |omega| < stop_tol (DFL: position and |v| only).
+    **params
+        Law parameters by their public names (``k1``, ``rho0_r`` ...); missing ones take
+        the thesis' values for the law's main figure.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        Infeasible initial pose, parameter out of range, unknown parameter or law.
+    BoundViolation
+        A bound the law guarantees was crossed (with the time it happened).
+    SimulationError
+        Non-finite value or step-size collapse (with the time it happened).
+    """
+    s = prepare(law, q0, goal, reference, t_final, **params)
+    for name, value in (("rtol", rtol), ("atol", atol), ("dt", dt), ("stop_tol", stop_tol)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} = {value!r} must be a positive finite number")
+    f = _rhs(s)
+    if not np.all(np.isfinite(f(0.0, s.y0.copy()))):
+        raise SimulationError(f"law {s.law.key} gives a non-finite input at t = 0 from q0 = {s.q0}", 0.0)
+
+    events = []
+
+    def goal_event(t, y):
+        v, w = closed_loop(s, t, y)[:2]
+        return _settled(s, y, v, w, stop_tol)
+
+    goal_event.terminal, goal_event.direction = True, -1
+    events.append(goal_event)
+    if s.law.family == "polar":
+        sing = lambda t, y: float(np.hypot(y[0], y[1])) - R_MIN  # noqa: E731
+        sing.terminal, sing.direction = True, -1
+        events.append(sing)
+    bound_names = []
+    if s.law.bounds is not None:
+        for name in s.law.bounds(0.0, s.p):
+            def ev(t, y, name=name):
+                lo, hi = s.law.bounds(t, s.p)[name]
+                c = float(closed_loop(s, t, y)[3][name])
+                return min(c - float(lo), float(hi) - c)
+            ev.terminal, ev.direction = True, -1
+            events.append(ev)
+            bound_names.append(name)
+
+    atol_vec = np.full(s.y0.shape, float(atol))
+    atol_vec[:2] = min(ATOL_POS, atol)
+    sol = solve_ivp(f, (0.0, s.t_final), s.y0, method=method, rtol=rtol, atol=atol_vec,
+                    dense_output=True, events=events)
+    t_end = float(sol.t[-1])
+    if sol.status == -1:
+        raise SimulationError(f"law {s.law.key}: integration stopped at t = {t_end:.6g} s ({sol.message}); "
+                              "the state is at a singular point or a barrier", t_end)
+    status, message = "t_final", f"reached t_final = {s.t_final:g} s"
+    te = sol.t_events
+    if te[0].size:
+        status, message = "goal", f"at rest at the goal within {stop_tol:g} at t = {te[0][0]:.6g} s"
+    elif s.law.family == "polar" and te[1].size:
+        status, message = "singular", f"stopped at r = {R_MIN:g} (polar coordinates singular) at t = {te[1][0]:.6g} s"
+    offset = 2 if s.law.family == "polar" else 1
+    for k, name in enumerate(bound_names):
+        if te[offset + k].size:
+            tb = float(te[offset + k][0])
+            lo, hi = s.law.bounds(tb, s.p)[name]
+            raise BoundViolation(f"law {s.law.key}: {name} reached its bound ({float(lo):.6g}, {float(hi):.6g}) "
+                                 f"at t = {tb:.6g} s {s.law.equations.get('bound', '')}", tb, name)
+    return _sample(s, sol, t_end, dt, status, message)
+
+
+def _sample(s: Setup, sol, t_end: float, dt: float, status: str, message: str) -> SimulationResult:
+    n = int(math.floor(t_end / dt + 1e-9))
+    t = np.arange(n + 1) * dt
+    if t[-1] < t_end - 1e-12:
+        t = np.append(t, t_end)
+    Y = sol.sol(t)
+    Y[:, -1] = sol.y[:, -1]
+    v, w, _, coords = closed_loop(s, t, Y)
+    v = np.broadcast_to(v, t.shape).astype(float)
+    w = np.broadcast_to(w, t.shape).astype(float)
+    coords = {k: np.broadcast_to(np.asarray(val, dtype=float), t.shape).copy() for k, val in coords.items()}
+    law, p = s.law, s.p
+    if law.family == "polar":
+        args = (coords["r"], coords["gamma"], coords["delta"])
+        V = law.lyapunov(t, *args, p)
+        Vc = law.vdot_claim(t, *args, p)
+    elif law.family == "tv":
+        args = (coords["e1"], coords["e2"], coords["e3"])
+        V = law.lyapunov(t, *args, p)
+        Vc = law.vdot_claim(t, *args, coords["vd"], p)
+    else:
+        args = (coords["ex"], coords["ey"], coords["dex"], coords["dey"])
+        V = law.lyapunov(t, *args, p)
+        Vc = law.vdot_claim(t, *args, p)
+    perf = {}
+    for name, (a, b, c) in {"rho": ("rho0", "rho_inf", "l"), "rho_r": ("rho0_r", "rho_inf_r", "l_r"),
+                            "rho_g": ("rho0_g", "rho_inf_g", "l_g")}.items():
+        if a in p:
+            perf[name] = pf.rho(t, p[a], p[b], p[c])
+    if "rho_bar" in p:
+        perf["rho_bar"] = np.full_like(t, p["rho_bar"])
+    bounds = {}
+    if law.bounds is not None:
+        for name, (lo, hi) in law.bounds(t, p).items():
+            bounds[name] = (np.broadcast_to(lo, t.shape).astype(float), np.broadcast_to(hi, t.shape).astype(float))
+    x, y, theta = from_goal_frame(Y[0], Y[1], Y[2], s.goal)
+    return SimulationResult(
+        law=law.key, reference=s.reference, params=dict(p), q0=s.q0, goal=s.goal, t=t,
+        x=x, y=y, theta=theta, v=v, omega=w, coords=coords, perf=perf,
+        bounds=bounds, V=np.asarray(V, dtype=float), Vdot_claim=np.asarray(Vc, dtype=float),
+        status=status, message=message, nfev=int(sol.nfev), regulates_heading=law.regulates_heading)
