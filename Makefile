@@ -1,0 +1,33 @@
+# pp-unicycle: build and test. `make test` is what CI runs (.ci/run).
+VENV := .venv
+BIN  := $(VENV)/bin
+
+.PHONY: venv assets book test clean distclean
+
+venv: $(VENV)/.stamp
+
+# (Re)install when requirements.txt or pyproject.toml change.
+$(VENV)/.stamp: requirements.txt pyproject.toml
+	test -x $(BIN)/python || python3 -m venv $(VENV)
+	$(BIN)/pip install --disable-pip-version-check -q -r requirements.txt
+	$(BIN)/pip install --disable-pip-version-check -q -e .
+	touch $@
+
+# Offline copies of MathJax, require.js and the ipywidgets html-manager (npm).
+assets:
+	bash scripts/vendor-assets.sh
+
+# The HTML book in _build/html; any Sphinx warning fails the build.
+book: venv assets
+	$(BIN)/jupyter-book build . --all -W -n --keep-going
+
+# Unit tests, book build, notebook outputs (nbval), offline browser check.
+test: venv assets
+	bash scripts/test.sh
+
+clean:
+	rm -rf _build _assets .pytest_cache .hypothesis
+	find . -name __pycache__ -not -path './$(VENV)/*' -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV) .cache

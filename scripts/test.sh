@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# What `make test` runs, after `make venv assets`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=.venv/bin
+
+pytest_ok() {  # run pytest; "no tests collected" (exit 5) is not a failure
+  local rc=0
+  "$bin/pytest" -p no:cacheprovider "$@" || rc=$?
+  [ "$rc" -eq 0 ] || [ "$rc" -eq 5 ]
+}
+
+echo "== pputils unit tests"
+if [ -d tests ]; then pytest_ok tests; else echo "no tests/ folder yet"; fi
+
+echo "== book build (warnings are errors)"
+"$bin/jupyter-book" build . --all -W -n --keep-going
+
+echo "== notebooks re-run and compared with their saved outputs (nbval)"
+pytest_ok --nbval --nbval-current-env book
+
+echo "== built pages in headless chromium, without network"
+pages=$(cd _build/html && find . \( -path ./_static -o -path ./_sources -o -path ./vendor \) -prune \
+          -o -name '*.html' -not -name genindex.html -not -name search.html -print | sed 's|^\./||' | sort | tr '\n' ' ')
+check="$bin/python scripts/offline_check.py $pages"
+if unshare -n true 2>/dev/null; then
+  unshare -n sh -c "ip link set lo up && $check"
+else
+  echo "(unshare -n not permitted here: checking with the network on)"
+  $check
+fi
