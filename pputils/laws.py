@@ -607,11 +607,11 @@ _add(Law("3.9", "log-cos barrier keeping gamma in (-pi/2, pi/2)", "polar", law_3
 _D313 = {"none": {"k1": 1.0, "k2": 0.05, "k3": 7.0, "rho0": _RHO0, "rho_inf": 0.1, "l": 2.0}}
 _add(Law("3.13", "time-varying bound on gamma (as printed)", "polar", law_3_13, V_3_13, Vdot_3_13,
          {"law": "(3.13)", "lyapunov": "(3.12)", "claim": "(3.14)", "bound": "(3.12)"},
-         _D313, {"none": 15.0}, bounds=lambda t, p: {"gamma": _bounds_gamma_tv(t, p)}, checks=_checks_3_13,
+         _D313, {"none": 30.0}, bounds=lambda t, p: {"gamma": _bounds_gamma_tv(t, p)}, checks=_checks_3_13,
          claim_holds=False, note="tan(gamma) in the bracket should be tan(gamma/rho): see 3.13c."))
 _add(Law("3.13c", "time-varying bound on gamma (corrected)", "polar", law_3_13c, V_3_13, Vdot_3_13,
          {"law": "(3.13) corrected", "lyapunov": "(3.12)", "claim": "(3.14)", "bound": "(3.12)"},
-         _D313, {"none": 15.0}, bounds=lambda t, p: {"gamma": _bounds_gamma_tv(t, p)}, checks=_checks_3_13,
+         _D313, {"none": 30.0}, bounds=lambda t, p: {"gamma": _bounds_gamma_tv(t, p)}, checks=_checks_3_13,
          note="tan(gamma)/rho replaced by tan(gamma/rho)/rho in omega."))
 _D316 = {"none": {"k1": 1.0, "k2": 20.0, "k3": 2.0, "rho0_g": _RHO0, "rho_inf_g": 0.01, "l_g": 4.0,
                   "rho0_r": _r0_times(2.0), "rho_inf_r": 0.01, "l_r": 3.0, "M_r": 0.1}}

@@ -129,7 +129,7 @@ def prepare(law: "str | Law", q0, goal=(0.0, 0.0, 0.0), reference: str | None = 
             raise ValueError(f"parameter {name} must be a number, got {value!r}") from None
         if not math.isfinite(p[name]):
             raise ValueError(f"parameter {name} = {p[name]!r} must be finite")
-    if law.family == "dfl" and "xi0" not in params and p["xi0"] == 0:
+    if law.family == "dfl" and "xi0" not in params and abs(p["xi0"]) < 1e-12:
         raise ValueError("the goal is abeam of the initial heading, so the default xi(0) (distance to the goal "
                          "along the heading) is 0, where the DFL map is singular: set xi0")
     if law.checks:
@@ -160,7 +160,8 @@ def prepare(law: "str | Law", q0, goal=(0.0, 0.0, 0.0), reference: str | None = 
 def _check_feasible(s: Setup) -> None:
     if s.law.bounds is None:
         return
-    coords = closed_loop(s, 0.0, s.y0)[3]
+    with np.errstate(invalid="ignore", divide="ignore"):  # the law itself may be undefined there
+        coords = closed_loop(s, 0.0, s.y0)[3]
     for name, (lo, hi) in s.law.bounds(0.0, s.p).items():
         value = float(coords[name])
         if not (float(lo) < value < float(hi)):
@@ -287,14 +288,19 @@ class SimulationResult:
         return err + np.abs(wrap(thg)) if self.regulates_heading else err
 
     def time_to_goal(self, tol: float = 0.01) -> float | None:
-        """First time the goal error falls below ``tol`` (linear interpolation), or None."""
+        """Settling time: the time after which the goal error stays below ``tol`` to the end of the run.
+
+        None if the error is not below ``tol`` at the end. A transient pass through the
+        tolerance (the heading swinging through theta_d while the robot still turns) does
+        not count. Linear interpolation between samples.
+        """
         err = self.goal_error
-        idx = np.flatnonzero(err < tol)
-        if idx.size == 0:
+        if not err[-1] < tol:
             return None
-        i = int(idx[0])
-        if i == 0:
+        above = np.flatnonzero(err >= tol)
+        if above.size == 0:
             return 0.0
+        i = int(above[-1]) + 1
         e0, e1 = err[i - 1], err[i]
         return float(self.t[i - 1] + (self.t[i] - self.t[i - 1]) * (e0 - tol) / (e0 - e1))
 
