@@ -678,3 +678,40 @@ def get_law(key: "str | Law") -> Law:
         return LAWS[str(key)]
     except KeyError:
         raise ValueError(f"unknown law key {key!r}; known keys: {', '.join(LAWS)}") from None
+
+
+def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str, float] | None = None,
+               lyapunov: Callable | None = None, vdot_claim: Callable | None = None,
+               bounds: Callable | None = None, t_final: float = 15.0, key: str = "custom",
+               title: str = "a law of your own") -> Law:
+    """Wrap your own control function as a :class:`Law` that :func:`pputils.simulate` accepts.
+
+    Parameters
+    ----------
+    control : callable
+        ``control(t, r, gamma, delta, p) -> (v, omega)`` for ``family="polar"``;
+        ``control(t, e1, e2, e3, vd, p) -> (u1, u2)`` for ``family="tv"`` (applied through (4.1)).
+    params : dict, optional
+        Parameter names and default values; ``p`` holds them (overridable in ``simulate``).
+    lyapunov, vdot_claim : callable, optional
+        Your V and claimed V' (same arguments as the law, minus the inputs); default 0.
+    bounds : callable, optional
+        ``bounds(t, p) -> {coordinate: (lower, upper)}``, checked along the run.
+
+    Examples
+    --------
+    >>> def my_law(t, r, gamma, delta, p):
+    ...     return p["k"] * r * np.cos(gamma), 2.0 * gamma
+    >>> law = custom_law(my_law, params={"k": 1.0})
+    """
+    if family not in ("polar", "tv"):
+        raise ValueError(f"family must be 'polar' or 'tv', got {family!r}")
+
+    def zero(*args):
+        return 0.0 * args[1]
+    refs = ("none",) if family == "polar" else ("heating", "oscillator")
+    base = dict(params or {})
+    defaults = {"none": base} if family == "polar" else {
+        "heating": {**base, **_HEATING}, "oscillator": {**base, **_oscillator(0.4, 2.0)}}
+    return Law(key, title, family, control, lyapunov or zero, vdot_claim or zero, {"law": "yours"},
+               defaults, {r: t_final for r in refs}, bounds=bounds, references=refs)
