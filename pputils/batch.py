@@ -7,11 +7,15 @@ returns per-pose summaries (time to the goal, smallest margin to each bound, fin
 error), not trajectories, which is what a Monte Carlo study needs.
 
 Integrator
-    Dormand-Prince 5(4) with one step size shared by the whole batch: the step is
-    accepted when the worst scaled local error over the active poses is <= 1 (error
-    norm: the RMS over the state of err_i / (atol_i + rtol |y_i|), as in ``solve_ivp``).
-    The step is capped at ``dt`` so that the goal crossing used for the time to the goal
-    is interpolated over short intervals. A pose leaves the batch ("freezes") as soon as
+    Dormand-Prince 5(4) with an adaptive step *per pose*, all poses advanced side by side
+    in one array operation per stage (each pose has its own time t_i and step h_i, which
+    the law functions accept elementwise). A pose's step is accepted when its scaled
+    local error is <= 1 (error norm: the RMS over the state of err_k / (atol_k + rtol |y_k|),
+    as in ``solve_ivp``) and resized by the usual factor 0.9 err^(-1/5), within [0.2, 5].
+    A step whose right-hand side is not finite (a stage outside a barrier) is cut by 4.
+    The goal error is sampled on the output grid t = k dt of :func:`pputils.simulate`
+    (cubic Hermite interpolation inside a step), so that the time to the goal is found
+    the way :meth:`SimulationResult.time_to_goal` finds it. A pose leaves the batch ("freezes") as soon as
     it stops for one of the reasons :func:`pputils.simulate` stops for, so the cost
     falls as the poses settle. The default tolerances were chosen by measurement
     (``bench/run.py`` and ``tests/test_batch.py``): against :func:`pputils.simulate` the
@@ -40,8 +44,9 @@ __all__ = ["simulate_batch", "BatchResult"]
 #: default relative / absolute tolerance of the batch integrator (see the module docstring)
 RTOL = 1e-6
 ATOL = 1e-9
-#: default cap on the step size, s
-DT_MAX = 0.02
+#: first and largest integration step, s
+H0 = 1e-3
+H_MAX = 0.1
 #: smallest step before a pose whose right-hand side stays non-finite is given up
 H_MIN = 1e-10
 
@@ -77,12 +82,14 @@ class BatchResult:
     reached : ndarray of bool, (N,)
         ``final_error < stop_tol``: the pose ended within ``stop_tol`` of the goal.
     time_to_goal : ndarray of float, (N,)
-        First time the goal error falls below ``tol`` (linear interpolation between
-        integration steps, as :meth:`SimulationResult.time_to_goal` does between samples);
-        nan where it never does.
+        Settling time, as :meth:`SimulationResult.time_to_goal` defines it: the time after
+        which the goal error stays below ``tol`` up to the stop, found on the same output
+        grid t = k dt (plus the stop time) with the same linear interpolation; nan where
+        the error is not below ``tol`` at the stop.
     min_margin : dict of ndarray
         For each bounded coordinate, the smallest of (value - lower, upper - value) over the
-        accepted steps (including t = 0); <= 0 means the bound was crossed.
+        ends and the interior stages of the accepted steps (and t = 0); <= 0 means the
+        bound was crossed.
     violated : dict of ndarray of bool
         For each bounded coordinate, whether it reached its bound (or the right-hand side
         became non-finite inside the barrier and the pose was given up).
@@ -99,7 +106,7 @@ class BatchResult:
         ``"singular"`` (polar laws: r < R_MIN), ``"violated"`` (a bound was crossed),
         ``"failed"`` (non-finite right-hand side outside any bound) or ``"t_final"``.
     n_steps : int
-        Accepted shared steps.
+        Iterations of the vectorized stepping loop (each is one trial step of every running pose).
     """
 
     law: str
@@ -190,7 +197,8 @@ def _margins(s: Setup, t: float, coords: dict) -> dict:
 # ----------------------------------------------------------------------------- integration
 
 def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: float, atol: float,
-               dt_max: float) -> dict:
+               dt: float) -> dict:
+    """Integrate one group; every pose has its own time and step, advanced side by side."""
     n, N = s.y0.shape
     names = list(s.law.bounds(0.0, s.p)) if s.law.bounds is not None else []
     out = {
@@ -201,95 +209,131 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
     atol_vec = np.full((n, 1), atol)
     atol_vec[:2] = min(atol, 1e-12)  # the position shrinks to ~stop_tol: keep it relatively accurate
 
-    active = np.arange(N)
     cur = s
+    # per-pose integration state, all indexed like ``idx`` (the poses still running)
+    idx = np.arange(N)
+    t = np.zeros(N)
     y = s.y0.copy()
-    t = 0.0
-    k1, v, w, coords = _rates(cur, t, y)
+    k1, _, _, coords = _rates(cur, t, y)
     err = _goal_error(cur, y)
-    out["ttg"][err < tol] = 0.0
+    out["ttg"][err < tol] = 0.0  # settled from the start unless the error rises to tol later
     for name, m in _margins(cur, t, coords).items():
         out["margin"][name] = np.minimum(out["margin"][name], m)
+    h = np.full(N, H0)
+    j = np.ones(N, dtype=np.int64)  # next sample j * dt of the output grid (the grid of SimulationResult)
+    err_grid = err.copy()  # goal error at the last sample of the output grid, and its time
+    t_grid = np.zeros(N)
 
-    h = min(dt_max, 0.01 * t_final)
-    while active.size and t < t_final:
-        h = min(h, t_final - t)
+    while idx.size:
+        h = np.minimum(h, t_final - t)
         ks = [k1]
+        stage_margin = {}  # smallest margin over the interior stages (finer than the step ends)
         for i in range(1, 6):
             yi = y + h * sum(a * k for a, k in zip(_A[i], ks))
-            ks.append(_rates(cur, t + _C[i] * h, yi)[0])
+            ki, _, _, ci = _rates(cur, t + _C[i] * h, yi)
+            ks.append(ki)
+            for name, m in _margins(cur, t + _C[i] * h, ci).items():
+                stage_margin[name] = np.fmin(stage_margin.get(name, np.inf), m)
         y_new = y + h * sum(b * k for b, k in zip(_B, ks) if b)
         k7, v_new, w_new, coords_new = _rates(cur, t + h, y_new)
         ks.append(k7)
         e = h * sum(c * k for c, k in zip(_E, ks) if c)
         scale = atol_vec + rtol * np.maximum(np.abs(y), np.abs(y_new))
         enorm = np.sqrt(np.mean((e / scale) ** 2, axis=0))
-        bad = ~np.isfinite(enorm)
-        if bad.any():
-            if h > H_MIN:
-                h *= 0.25
-                continue
-            # give up the poses that stay non-finite at the smallest step
-            _freeze(out, active[bad], y[:, bad], t, "failed")
-            keep = ~bad
-            active, y, k1, err = active[keep], y[:, keep], k1[:, keep], err[keep]
-            cur = _subset(s, active)
-            coords = {k: np.asarray(c)[keep] if np.ndim(c) else c for k, c in coords.items()}
-            continue
-        emax = float(enorm.max())
-        if emax > 1.0:
-            h *= max(0.2, 0.9 * emax ** -0.2)
-            continue
-        # accepted
+        finite = np.isfinite(enorm)
+        ok = finite & (enorm <= 1.0)
         t_new = t + h
-        out["n_steps"] += 1
+        if ok.any():
+            out["n_steps"] += 1
         err_new = _goal_error(cur, y_new)
-        first = np.isnan(out["ttg"][active]) & (err_new < tol)
-        if first.any():
-            e0, e1 = err[first], err_new[first]
-            out["ttg"][active[first]] = t + h * (e0 - tol) / (e0 - e1)
-        stop = np.zeros(active.size, dtype=bool)
-        why = np.full(active.size, "", dtype="<U8")
+        # the goal error on the output grid inside (t, t + h] of each accepted step (cubic Hermite)
+        look = ok.copy()
+        while True:
+            look &= j * dt <= t_new * (1 + 1e-12)
+            if not look.any():
+                break
+            tg = j[look] * dt
+            yg = _hermite(y[:3, look], y_new[:3, look], k1[:3, look], k7[:3, look], h[look], (tg - t[look]) / h[look])
+            _sample(out["ttg"], idx[look], t_grid, err_grid, look, tg, _goal_error(cur, yg), tol)
+            j[look] += 1
+        # stop conditions of simulate(), checked at the end of each accepted step
+        stop = np.zeros(idx.size, dtype=bool)
+        why = np.full(idx.size, "", dtype="<U8")
         for name, m in _margins(cur, t_new, coords_new).items():
-            out["margin"][name][active] = np.minimum(out["margin"][name][active], m)
+            m = np.where(ok, m, np.inf)
             crossed = ~(m > 0)
-            out["violated"][name][active[crossed]] = True
+            out["margin"][name][idx] = np.minimum(out["margin"][name][idx],
+                                                  np.where(ok, np.fmin(m, stage_margin[name]), np.inf))
+            out["violated"][name][idx[crossed]] = True
             why[crossed & ~stop] = "violated"
             stop |= crossed
         if s.law.family == "polar":
-            sing = (np.hypot(y_new[0], y_new[1]) < R_MIN) & ~stop
+            sing = ok & (np.hypot(y_new[0], y_new[1]) < R_MIN) & ~stop
             why[sing] = "singular"
             stop |= sing
-        goal = _settled(cur, y_new, v_new, w_new, err_new, stop_tol) & ~stop
+        goal = ok & _settled(cur, y_new, v_new, w_new, err_new, stop_tol) & ~stop
         why[goal] = "goal"
         stop |= goal
-        t, y, k1, err, coords = t_new, y_new, k7, err_new, coords_new
-        if stop.any():
-            idx = active[stop]
-            out["status"][idx] = why[stop]
-            out["t_stop"][idx] = t
-            out["final"][idx] = y[:, stop].T
-            keep = ~stop
-            active, y, k1, err = active[keep], y[:, keep], k1[:, keep], err[keep]
-            coords = {k: np.asarray(c)[keep] if np.ndim(c) else c for k, c in coords.items()}
-            if active.size:
-                cur = _subset(s, active)
-        h *= min(5.0, 0.9 * max(emax, 1e-10) ** -0.2)
-        h = min(h, dt_max)
-    out["final"][active] = y.T
+        done = ok & ~stop & (t_new >= t_final * (1 - 1e-12))
+        why[done] = "t_final"
+        failed = ~finite & (h <= H_MIN)
+        why[failed] = "failed"
+        # advance the accepted poses, resize every step (standard controller, exponent 1/5)
+        t = np.where(ok, t_new, t)
+        y = np.where(ok, y_new, y)
+        k1 = np.where(ok, k7, k1)
+        err = np.where(ok, err_new, err)
+        factor = np.where(finite, np.clip(0.9 * np.maximum(enorm, 1e-10) ** -0.2, 0.2, 5.0), 0.25)
+        # near the goal, short steps: the at-rest condition may hold only briefly (simulate() catches it by an event)
+        h = np.minimum(h * factor, np.where(err < 10 * stop_tol, dt, H_MAX))
+        leave = stop | done | failed
+        if leave.any():
+            # the last sample of a run is its stop (as in SimulationResult), then the settling time is final
+            last = leave & (t > t_grid)
+            _sample(out["ttg"], idx[last], t_grid, err_grid, last, t[last], err[last], tol)
+            gone = idx[leave]
+            unsettled = gone[~(err_grid[leave] < tol)]
+            out["ttg"][unsettled] = np.nan
+            out["status"][gone] = why[leave]
+            out["t_stop"][gone] = t[leave]
+            out["final"][gone] = y[:, leave].T
+            keep = ~leave
+            idx, t, y, k1, err, err_grid, t_grid, h, j = (idx[keep], t[keep], y[:, keep], k1[:, keep], err[keep],
+                                                           err_grid[keep], t_grid[keep], h[keep], j[keep])
+            if idx.size:
+                cur = _subset(s, idx)
     return out
 
 
-def _freeze(out: dict, idx: np.ndarray, y: np.ndarray, t: float, status: str) -> None:
-    out["status"][idx] = status
-    out["t_stop"][idx] = t
-    out["final"][idx] = y.T
+def _sample(ttg: np.ndarray, where: np.ndarray, t_grid: np.ndarray, err_grid: np.ndarray, mask: np.ndarray,
+            tg: np.ndarray, eg: np.ndarray, tol: float) -> None:
+    """Take the next output sample (time tg, goal error eg) of the poses ``mask`` (global indices ``where``).
+
+    Keeps ``ttg`` as :meth:`SimulationResult.time_to_goal` defines it: the interpolated time of
+    the last passage from >= tol to < tol, and nan while the error is >= tol.
+    """
+    e0 = err_grid[mask]
+    t0 = t_grid[mask]
+    above = eg >= tol
+    entering = ~above & (e0 >= tol)
+    new = np.where(above, np.nan, ttg[where])
+    new[entering] = t0[entering] + (tg[entering] - t0[entering]) * (e0[entering] - tol) / (e0[entering] - eg[entering])
+    ttg[where] = new
+    err_grid[mask] = eg
+    t_grid[mask] = tg
+
+
+def _hermite(y0: np.ndarray, y1: np.ndarray, f0: np.ndarray, f1: np.ndarray, h, s) -> np.ndarray:
+    """Cubic Hermite interpolant of a step at the fraction s in [0, 1]."""
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * f0
+            + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * h * f1)
 
 
 # ----------------------------------------------------------------------------- API
 
 def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0), reference: str | None = None, *,
-                   dt: float = DT_MAX, stop_tol: float = 1e-3, tol: float = 0.01, rtol: float = RTOL,
+                   dt: float = 0.01, stop_tol: float = 1e-3, tol: float = 0.01, rtol: float = RTOL,
                    atol: float = ATOL, **params) -> BatchResult:
     """Simulate ``law`` from each pose of ``q0s`` (shape (N, 3)) and summarize each run.
 
@@ -303,7 +347,10 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
         As for :func:`pputils.simulate`; the parameters are resolved per pose, so a default
         such as rho0_r = 2 r0 (Fig. 3.10) follows each pose.
     dt : float
-        Largest integration step (s).
+        Output grid step (s), as in :func:`pputils.simulate`: the goal error is sampled at
+        t = k dt (cubic Hermite interpolation inside each integration step) and
+        ``time_to_goal`` interpolates linearly between samples, exactly as
+        :meth:`SimulationResult.time_to_goal` does on its grid.
     stop_tol : float
         A pose stops when it is at rest at the goal, as in :func:`pputils.simulate`:
         goal error < stop_tol and |v| + |omega| < stop_tol (DFL: position error and |v|).
@@ -341,7 +388,8 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     violated = {k: np.zeros(N, dtype=bool) for k in names}
     n_steps = 0
     for idx in _groups(setups):
-        g = _run_group(_merge([setups[i] for i in idx]), t_end, tol, stop_tol, rtol, atol, dt)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # non-finite stages are handled
+                g = _run_group(_merge([setups[i] for i in idx]), t_end, tol, stop_tol, rtol, atol, dt)
         ttg[idx], t_stop[idx], status[idx], final[idx] = g["ttg"], g["t_stop"], g["status"], g["final"]
         for k in names:
             margin[k][idx], violated[k][idx] = g["margin"][k], g["violated"][k]

@@ -1,7 +1,9 @@
 """Prescribed-performance functions and error transformations (thesis section 2.2).
 
 Everything here is a plain function of numpy arrays (or floats), so the same
-code serves one simulation and a batch of thousands.
+code serves one simulation and a batch of thousands. Plain floats take a scalar path
+through :mod:`math` (a numpy ufunc on a Python float costs ~0.5-1 us, math ~50 ns), with
+the same value to within rounding.
 
 Notation (thesis symbols -> names used here)
 
@@ -36,6 +38,16 @@ __all__ = [
 ]
 
 
+def _exp(x: ArrayLike) -> ArrayLike:
+    return math.exp(x) if isinstance(x, float) else np.exp(x)
+
+
+def _log1p(x: ArrayLike) -> ArrayLike:
+    if isinstance(x, float):
+        return math.log1p(x) if x > -1.0 else (-math.inf if x == -1.0 else math.nan)
+    return np.log1p(x)
+
+
 def check_performance(rho0: float, rho_inf: float, l: float, *, suffix: str = "", eq: str = "(2.2)") -> None:
     """Raise ``ValueError`` unless rho0 > rho_inf > 0 and l > 0 (all finite).
 
@@ -55,17 +67,17 @@ def check_performance(rho0: float, rho_inf: float, l: float, *, suffix: str = ""
 
 def rho(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
     """Performance function rho(t) = (rho0 - rho_inf) exp(-l t) + rho_inf (section 2.2, (3.11))."""
-    return (rho0 - rho_inf) * np.exp(-l * t) + rho_inf
+    return (rho0 - rho_inf) * _exp(-l * t) + rho_inf
 
 
 def rho_dot(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
     """Time derivative of :func:`rho`."""
-    return -l * (rho0 - rho_inf) * np.exp(-l * t)
+    return -l * (rho0 - rho_inf) * _exp(-l * t)
 
 
 def rho_ddot(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
     """Second time derivative of :func:`rho`."""
-    return l * l * (rho0 - rho_inf) * np.exp(-l * t)
+    return l * l * (rho0 - rho_inf) * _exp(-l * t)
 
 
 def alpha(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
@@ -121,8 +133,8 @@ def T_b(ehat: ArrayLike, M: float, positive: bool = True) -> ArrayLike:
     """
     _check_M(M, "b")
     if positive:
-        return np.log1p(ehat / M) - np.log1p(-ehat)
-    return np.log1p(ehat) - np.log1p(-ehat / M)
+        return _log1p(ehat / M) - _log1p(-ehat)
+    return _log1p(ehat) - _log1p(-ehat / M)
 
 
 def dT(ehat: ArrayLike, M: float, positive: bool = True) -> ArrayLike:
@@ -139,6 +151,8 @@ def jacobian(ehat: ArrayLike, rho_t: ArrayLike, M: float, positive: bool = True)
 
 def _log1p_over(x: ArrayLike) -> ArrayLike:
     """log1p(x)/x with its limit 1 - x/2 + x**2/3 used for |x| < 1e-6."""
+    if isinstance(x, float):
+        return 1.0 - x / 2.0 + x * x / 3.0 if abs(x) < 1e-6 else _log1p(x) / x
     x = np.asarray(x, dtype=float)
     small = np.abs(x) < 1e-6
     safe = np.where(small, 1.0, x)
@@ -151,7 +165,7 @@ def eps_over_e(e: ArrayLike, rho_t: ArrayLike, M: float, positive: bool = True) 
     The ratio is evaluated as (T_b(ehat)/ehat)/rho with a series for small ehat,
     so it is smooth through e = 0 (no 0/0).
     """
-    ehat = np.asarray(e, dtype=float) / rho_t
+    ehat = e / rho_t if isinstance(e, float) and isinstance(rho_t, float) else np.asarray(e, dtype=float) / rho_t
     if positive:
         ratio = _log1p_over(ehat / M) / M + _log1p_over(-ehat)
     else:

@@ -13,13 +13,14 @@ world frame for output. The position components get a tiny absolute tolerance
 the polar laws' angles keep converging after the position has (their (gamma, delta)
 dynamics do not depend on r), and a coarse tolerance would stall them at r ~ 1e-6.
 
-Integration: ``scipy.integrate.solve_ivp`` with ``LSODA`` (rtol 1e-8, atol 1e-10) by default.
-The choice was measured (``bench/`` and the tests): the barrier laws turn stiff when a
-coordinate nears its bound or when k2 is large, where LSODA switches to its BDF mode,
-while the smooth phases are handled by its Adams mode; RK45 at the same accuracy needed
-many more evaluations on 3.5 and 3.16. A right-hand side that is not finite (a stage
-outside a barrier) makes the integrator shrink the step; a bound crossing in an accepted
-step is caught by an event and reported with its time.
+Integration: ``scipy.integrate.solve_ivp``, with a method and tolerance per law chosen by
+measurement (:data:`INTEGRATOR`, ``python -m bench.run``): each is the fastest candidate
+whose trajectory stays within 3e-7 of a DOP853 rtol 1e-12 reference. DOP853 wins on most
+laws (smooth phases, long steps); LSODA where a barrier phase turns stiff (3.16, 4.23 with
+the heating function). A right-hand side that is not finite (a stage outside a barrier)
+makes the integrator shrink the step; a bound crossing in an accepted step is caught by
+an event and reported with its time. One state is evaluated on Python floats through the
+scalar fast paths of the law helpers; the event functions of a step share one evaluation.
 """
 from __future__ import annotations
 
@@ -37,10 +38,49 @@ from .laws import Law, get_law
 
 __all__ = ["simulate", "SimulationResult", "SimulationError", "BoundViolation", "prepare", "closed_loop"]
 
-#: default integrator settings (see the module docstring)
+#: integrator settings for a law missing from :data:`INTEGRATOR` (and for a custom law)
 METHOD = "LSODA"
 RTOL = 1e-8
 ATOL = 1e-10
+
+#: Integrator per (law, reference), chosen by measurement (``python -m bench.run``, section
+#: "accuracy"): at the thesis pose q0 = (-1, -1, 0), the fastest candidate among LSODA, DOP853,
+#: RK45 and Radau at rtol 1e-6 ... 1e-10 (atol = rtol/100, position atol ATOL_POS) whose
+#: trajectory stays within 3e-7 (max |dx|, |dy|, |dtheta| over the 0.01 s output grid, a
+#: factor 3 inside the 1e-6 budget) of a DOP853 rtol 1e-12 reference. The measured error
+#: of each choice is the last entry. LSODA rtol 1e-8, the former default, was 2.3e-4 away
+#: on (2.19) and 2.4e-5 on (3.13): their choices are the tighter DOP853 runs.
+INTEGRATOR: dict[tuple[str, str | None], tuple[str, float, float]] = {
+    ("2.17", None): ("DOP853", 1e-8, 1.4e-7),
+    ("2.19", None): ("DOP853", 1e-10, 5.2e-8),
+    ("3.3", None): ("DOP853", 1e-8, 1.4e-7),
+    ("3.5", None): ("DOP853", 1e-7, 2.0e-7),
+    ("3.9", None): ("LSODA", 1e-7, 1.0e-7),
+    ("3.13", None): ("DOP853", 1e-8, 1.1e-7),
+    ("3.13c", None): ("DOP853", 1e-7, 5.2e-8),
+    ("3.16", None): ("LSODA", 1e-7, 2.4e-7),
+    ("3.16c", None): ("DOP853", 1e-7, 1.7e-7),
+    ("4.2", "heating"): ("DOP853", 1e-7, 1.7e-7),
+    ("4.2", "oscillator"): ("DOP853", 1e-7, 2.1e-7),
+    ("4.13", "heating"): ("DOP853", 1e-7, 6.6e-8),
+    ("4.13", "oscillator"): ("LSODA", 1e-7, 1.0e-7),
+    ("4.17", "heating"): ("DOP853", 1e-9, 1.1e-8),
+    ("4.17", "oscillator"): ("DOP853", 1e-8, 1.7e-7),
+    ("4.20", "heating"): ("DOP853", 1e-8, 3.8e-8),
+    ("4.20", "oscillator"): ("DOP853", 1e-8, 1.6e-7),
+    ("4.23", "heating"): ("LSODA", 1e-7, 1.0e-7),
+    ("4.23", "oscillator"): ("DOP853", 1e-8, 1.6e-8),
+}
+
+
+def integrator(law: "str | Law", reference: str | None = None) -> tuple[str, float, float]:
+    """(method, rtol, atol) that :func:`simulate` uses for ``law`` by default (see :data:`INTEGRATOR`)."""
+    law = get_law(law)
+    reference = (reference or "heating") if law.family == "tv" else None
+    choice = INTEGRATOR.get((law.key, reference))
+    if choice is None or law is not get_law(law.key):  # a custom law under a registry key gets the default
+        return METHOD, RTOL, ATOL
+    return choice[0], choice[1], 1e-2 * choice[1]
 #: absolute tolerance on the two position components (see the module docstring)
 ATOL_POS = 1e-16
 #: distance below which polar coordinates are treated as singular (3.1)
@@ -176,25 +216,33 @@ def closed_loop(s: Setup, t, y) -> tuple[Any, Any, list, dict]:
     """Evaluate the law from the state: returns (v, omega, aux_rates, coordinates).
 
     ``y`` holds the pose in the goal frame and the law's own states. Elementwise in
-    numpy, so ``y`` may be one state (shape (n,)) or a batch (shape (n, N)).
+    numpy, so ``y`` may be one state (shape (n,)) or a batch (shape (n, N)). One state
+    is converted to Python floats first, so that the law runs on the scalar fast paths
+    of :mod:`pputils.limits` and :mod:`pputils.performance` (the result is the same).
     """
     law, p = s.law, s.p
+    if np.ndim(y) == 1:
+        y = y.tolist()
+        t = float(t)
+        scalar = True
+    else:
+        scalar = False
     xg, yg, thg = y[0], y[1], y[2]
     if law.family == "polar":
-        r, g, d = polar(xg, yg, thg)
+        r, g, d = _polar_scalar(xg, yg, thg) if scalar else polar(xg, yg, thg)
         v, w = law.control(t, r, g, d, p)
         return v, w, [], {"r": r, "gamma": g, "delta": d}
     if law.family == "tv":
         aux = [y[3 + i] for i in range(refs.n_states(s.reference))]
-        e1, e2, e3 = tracking_error(xg, yg, thg, aux[0])
+        e1, e2, e3 = _tracking_scalar(xg, yg, thg, aux[0]) if scalar else tracking_error(xg, yg, thg, aux[0])
         vd = refs.velocity(s.reference, t, aux, e2, p)
         u1, u2 = law.control(t, e1, e2, e3, vd, p)
-        v = vd * np.cos(e3) - u1
+        v = vd * (math.cos(e3) if scalar else np.cos(e3)) - u1
         w = -u2  # omega_d = 0
         return v, w, refs.state_rates(s.reference, aux, vd, p), {"e1": e1, "e2": e2, "e3": e3, "xd": aux[0], "vd": vd}
     # dfl: e = position in the goal frame, e' = xi (cos, sin) of the heading in that frame
     xi = y[3]
-    c, sn = np.cos(thg), np.sin(thg)
+    c, sn = (math.cos(thg), math.sin(thg)) if scalar else (np.cos(thg), np.sin(thg))
     dex, dey = xi * c, xi * sn
     u1, u2 = law.control(t, xg, yg, dex, dey, p)
     a = u1 * c + u2 * sn
@@ -202,8 +250,37 @@ def closed_loop(s: Setup, t, y) -> tuple[Any, Any, list, dict]:
     return xi, w, [a], {"ex": xg, "ey": yg, "dex": dex, "dey": dey, "xi": xi}
 
 
+_TWO_PI = 2.0 * math.pi
+
+
+def _wrap_scalar(a: float) -> float:
+    """:func:`pputils.kinematics.wrap` for one float (Python's % is the floor modulo of np.mod)."""
+    a = (a + math.pi) % _TWO_PI - math.pi
+    return math.pi if a == -math.pi else a
+
+
+def _polar_scalar(x: float, y: float, theta: float) -> tuple[float, float, float]:
+    """:func:`pputils.kinematics.polar` (3.1) for one pose of floats."""
+    gamma = _wrap_scalar(math.atan2(y, x) - theta + math.pi)
+    return math.hypot(x, y), gamma, _wrap_scalar(gamma + theta)
+
+
+def _tracking_scalar(x: float, y: float, theta: float, xd: float) -> tuple[float, float, float]:
+    """:func:`pputils.kinematics.tracking_error` for one pose of floats (y_d = theta_d = 0)."""
+    c, s = math.cos(theta), math.sin(theta)
+    dx, dy = xd - x, 0.0 - y
+    return c * dx + s * dy, -s * dx + c * dy, _wrap_scalar(0.0 - theta)
+
+
 def _rhs(s: Setup) -> Callable:
     def f(t, y):
+        if y.ndim == 1:  # what solve_ivp passes: one state
+            v, w, aux_rates, _ = closed_loop(s, t, y)
+            th = float(y[2])
+            out = np.array([v * math.cos(th), v * math.sin(th), w, *aux_rates], dtype=float)
+            if not all(map(math.isfinite, out.tolist())):
+                out[:] = np.nan  # makes the integrator reject the step
+            return out
         v, w, aux_rates, _ = closed_loop(s, t, y)
         out = np.empty_like(y)
         out[0] = v * np.cos(y[2])
@@ -221,10 +298,11 @@ def _settled(s: Setup, y, v, w, tol: float) -> float:
 
     Only the speed counts for the DFL laws, which do not regulate the heading.
     """
-    err = np.hypot(y[0], y[1])
+    x, yy, th = float(y[0]), float(y[1]), float(y[2])
+    err = math.hypot(x, yy)
     if s.law.regulates_heading:
-        return float(max(err + abs(wrap(y[2])), abs(v) + abs(w)) - tol)
-    return float(max(err, abs(v)) - tol)
+        return max(err + abs(_wrap_scalar(th)), abs(v) + abs(w)) - tol
+    return max(err, abs(v)) - tol
 
 
 # ----------------------------------------------------------------------------- result
@@ -338,7 +416,8 @@ class SimulationResult:
 # ----------------------------------------------------------------------------- simulate
 
 def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
-             reference: str | None = None, *, method: str = METHOD, rtol: float = RTOL, atol: float = ATOL,
+             reference: str | None = None, *, method: str | None = None, rtol: float | None = None,
+             atol: float | None = None,
              dt: float = 0.01, stop_tol: float = 1e-3, **params) -> SimulationResult:
     """Simulate the unicycle (2.1) under ``law`` from the pose ``q0``.
 
@@ -355,7 +434,8 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     reference : {"heating", "oscillator"}, optional
         Desired-velocity generator of the chapter-4 laws ((4.4) or (4.8)-(4.9)); default heating.
     method, rtol, atol : optional
-        Passed to ``solve_ivp``.
+        Passed to ``solve_ivp``; each one left out takes the law's measured choice
+        (:func:`integrator`, :data:`INTEGRATOR`).
     dt : float
         Output sampling step (the integrator chooses its own steps).
     stop_tol : float
@@ -379,6 +459,10 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
         Non-finite value or step-size collapse (with the time it happened).
     """
     s = prepare(law, q0, goal, reference, t_final, **params)
+    chosen = integrator(s.law, s.reference)
+    method = chosen[0] if method is None else method
+    rtol = chosen[1] if rtol is None else rtol
+    atol = chosen[2] if atol is None else atol
     for name, value in (("rtol", rtol), ("atol", atol), ("dt", dt), ("stop_tol", stop_tol)):
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name} = {value!r} must be a positive finite number")
@@ -387,24 +471,36 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
         raise SimulationError(f"law {s.law.key} gives a non-finite input at t = 0 from q0 = {s.q0}", 0.0)
 
     events = []
+    cache: dict = {}
+
+    def at(t, y) -> tuple:
+        """(v, omega, margins) at (t, y), computed once for all the event functions of a step."""
+        key = (t, y.tobytes())
+        if cache.get("key") != key:
+            v, w, _, coords = closed_loop(s, t, y)
+            margins = {}
+            if s.law.bounds is not None:
+                for name, (lo, hi) in s.law.bounds(t, s.p).items():
+                    c = float(coords[name])
+                    margins[name] = min(c - float(lo), float(hi) - c)
+            cache["key"], cache["val"] = key, (v, w, margins)
+        return cache["val"]
 
     def goal_event(t, y):
-        v, w = closed_loop(s, t, y)[:2]
+        v, w, _ = at(t, y)
         return _settled(s, y, v, w, stop_tol)
 
     goal_event.terminal, goal_event.direction = True, -1
     events.append(goal_event)
     if s.law.family == "polar":
-        sing = lambda t, y: float(np.hypot(y[0], y[1])) - R_MIN  # noqa: E731
+        sing = lambda t, y: math.hypot(y[0], y[1]) - R_MIN  # noqa: E731
         sing.terminal, sing.direction = True, -1
         events.append(sing)
     bound_names = []
     if s.law.bounds is not None:
         for name in s.law.bounds(0.0, s.p):
             def ev(t, y, name=name):
-                lo, hi = s.law.bounds(t, s.p)[name]
-                c = float(closed_loop(s, t, y)[3][name])
-                return min(c - float(lo), float(hi) - c)
+                return at(t, y)[2][name]
             ev.terminal, ev.direction = True, -1
             events.append(ev)
             bound_names.append(name)
@@ -430,7 +526,9 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
             lo, hi = s.law.bounds(tb, s.p)[name]
             raise BoundViolation(f"law {s.law.key}: {name} reached its bound ({float(lo):.6g}, {float(hi):.6g}) "
                                  f"at t = {tb:.6g} s {s.law.equations.get('bound', '')}", tb, name)
-    return _sample(s, sol, t_end, dt, status, message)
+    res = _sample(s, sol, t_end, dt, status, message)
+    res.extra.update({"method": method, "rtol": float(rtol), "atol": float(atol)})
+    return res
 
 
 def _sample(s: Setup, sol, t_end: float, dt: float, status: str, message: str) -> SimulationResult:

@@ -1,0 +1,259 @@
+"""Benchmarks of issue 7, in one run: ``python -m bench.run`` (or ``make bench``).
+
+Prints a table and writes ``book/data/bench.json`` and ``book/data/bench.md`` (the
+appendix shows the latter), with the machine noted. All times are wall-clock medians
+over ``--repeats`` runs (the build and nbval: one run each).
+
+Sections
+    simulate   every law at its thesis settings (q0 = (-1, -1, 0)): pputils.simulate,
+               a plain hand-written solve_ivp of the same closed loop and python-control's
+               input_output_response, same method and tolerances; "agree" is the largest
+               world-pose difference from pputils over the output grid.
+    accuracy   integrator candidates per law against a DOP853 rtol 1e-12 reference.
+    widget     one widget update: simulate + redraw of Fig. 3.10 (matplotlib Agg).
+    batch      simulate_batch throughput for 1, 100 and 10,000 poses of 20 s.
+    build      clean ``make book`` and the nbval step of the test script (skipped with
+               ``--no-build``, or reported "not measured" when the .venv is missing).
+
+Targets (2-core machine): simulate <= 20 ms, widget <= 150 ms, 10,000 x 20 s <= 10 s,
+build <= 5 min, test command <= 15 min.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import pputils  # noqa: E402
+from pputils.simulation import ATOL, ATOL_POS, prepare  # noqa: E402
+
+from bench import accuracy, baselines  # noqa: E402
+
+Q0 = (-1.0, -1.0, 0.0)
+TARGETS = {"simulate_ms": 20.0, "widget_ms": 150.0, "batch_10000_s": 10.0, "build_s": 300.0, "test_s": 900.0}
+
+
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import matplotlib
+    import scipy
+    info = {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "matplotlib": matplotlib.__version__, "platform": platform.platform()}
+    try:
+        import control
+        info["control"] = control.__version__
+    except ImportError:
+        info["control"] = "not installed"
+    try:
+        info["load_average_at_start"] = [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        pass
+    return info
+
+
+def median_time(fn, repeats: int) -> tuple[float, object]:
+    return accuracy.timed(fn, repeats)
+
+
+def cases() -> list[tuple[str, str | None]]:
+    return [(k, None if r == "none" else r) for k, law in pputils.LAWS.items() for r in law.references]
+
+
+# ----------------------------------------------------------------------------- sections
+
+def bench_simulate(repeats: int) -> list[dict]:
+    rows = []
+    for key, ref in cases():
+        sec, res = median_time(lambda: pputils.simulate(key, Q0, reference=ref), repeats)
+        method, rtol = res.extra.get("method", "LSODA"), res.extra.get("rtol", 1e-8)
+        atol = res.extra.get("atol", ATOL)
+        s = prepare(key, Q0, reference=ref)
+        atol_vec = np.full(s.y0.shape, atol)
+        atol_vec[:2] = min(ATOL_POS, atol)
+        t = res.t
+        mine = np.array([res.x, res.y, res.theta])
+        row = {"law": key, "reference": ref, "method": method, "rtol": rtol, "simulate_ms": 1e3 * sec,
+               "simulate_cpu_ms": 1e3 * accuracy.LAST_CPU[0],
+               "status": res.status, "t_end": float(t[-1]), "nfev": res.nfev}
+        for name, fn in (("solve_ivp", baselines.run_solve_ivp), ("control", baselines.run_control)):
+            try:
+                sec_b, pose = median_time(lambda: fn(s, t, method, rtol, atol_vec), repeats)
+                row[f"{name}_ms"] = 1e3 * sec_b
+                row[f"{name}_agree"] = float(np.max(np.abs(pose[:, :-1] - mine[:, :-1])))
+            except Exception as exc:  # report, don't hide: the row says what failed
+                row[f"{name}_ms"], row[f"{name}_agree"] = float("nan"), float("nan")
+                row[f"{name}_error"] = f"{type(exc).__name__}: {exc}"[:120]
+        rows.append(row)
+        print(f"  simulate {key:6s} {str(ref):10s} {row['simulate_ms']:7.1f} ms  solve_ivp {row['solve_ivp_ms']:7.1f} ms"
+              f"  control {row['control_ms']:7.1f} ms", flush=True)
+    return rows
+
+
+def bench_widget(repeats: int) -> dict:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    try:
+        from pputils import figures
+        fig_fn = figures.fig_3_10
+        what = "pputils.figures.fig_3_10 (simulate 3.16 + figure) + canvas.draw()"
+    except (ImportError, AttributeError):
+        return {"what": "not measured: pputils.figures.fig_3_10 is missing", "ms": float("nan")}
+    counter = iter(range(10**6))
+
+    def update():
+        k2 = 20.0 + 1e-9 * next(counter)  # a new value each time, as a slider would give (no cache hit)
+        fig = fig_fn(k2=k2)
+        fig.canvas.draw()
+        plt.close(fig)
+
+    update()  # warm-up: imports, fonts
+    sec, _ = median_time(update, repeats)
+    return {"what": what, "ms": 1e3 * sec, "cpu_ms": 1e3 * accuracy.LAST_CPU[0]}
+
+
+def poses(key: str, ref, n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    out: list = []
+    while len(out) < n:
+        q = np.column_stack([rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-math.pi, math.pi, n)])
+        for qq in q:
+            try:
+                prepare(key, qq, reference=ref)
+            except ValueError:
+                continue
+            out.append(qq)
+    return np.array(out[:n])
+
+
+def bench_batch(laws, sizes=(1, 100, 10_000), t_final: float = 20.0) -> list[dict]:
+    from pputils.batch import simulate_batch
+    rows = []
+    for key, ref in laws:
+        for n in sizes:
+            q = poses(key, ref, n)
+            t0, c0 = time.perf_counter(), time.process_time()
+            b = simulate_batch(key, q, t_final=t_final, reference=ref)
+            sec, cpu = time.perf_counter() - t0, time.process_time() - c0
+            statuses = {str(k): int(v) for k, v in zip(*np.unique(b.status, return_counts=True))}
+            rows.append({"law": key, "reference": ref, "n": n, "t_final": t_final, "s": sec, "cpu_s": cpu,
+                         "per_trajectory_ms": 1e3 * sec / n, "status": statuses})
+            print(f"  batch {key:6s} {str(ref):10s} N={n:6d} {sec:8.3f} s", flush=True)
+    return rows
+
+
+def _make(target: str, timeout: float) -> dict:
+    t0 = time.perf_counter()
+    proc = subprocess.run(["make", target], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    return {"s": time.perf_counter() - t0, "ok": proc.returncode == 0, "tail": proc.stdout[-400:] + proc.stderr[-400:]}
+
+
+def bench_build() -> dict:
+    venv = ROOT / ".venv" / "bin"
+    if not (venv / "jupyter-book").exists():
+        return {"book": {"s": None, "note": "not measured: .venv/bin/jupyter-book missing (run `make venv` first)"},
+                "nbval": {"s": None, "note": "not measured: .venv missing"}}
+    subprocess.run(["rm", "-rf", str(ROOT / "_build")], check=False)
+    out = {"book": _make("book", 1800)}
+    t0 = time.perf_counter()
+    proc = subprocess.run([str(venv / "pytest"), "-p", "no:cacheprovider", "-q", "--nbval", "--nbval-current-env", "book"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=1800)
+    out["nbval"] = {"s": time.perf_counter() - t0, "ok": proc.returncode in (0, 5), "tail": proc.stdout[-400:]}
+    return out
+
+
+# ----------------------------------------------------------------------------- report
+
+def _f(x, fmt=".1f") -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    return format(x, fmt)
+
+
+def markdown(report: dict) -> str:
+    m = report["machine"]
+    lines = [f"Machine: {m['cpu']}, {m['cores']} cores; Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, "
+             f"matplotlib {m['matplotlib']}, python-control {m['control']}. Load average at start: "
+             f"{m.get('load_average_at_start', '?')}. Wall-clock medians of {report['repeats']} runs.", ""]
+    lines += ["| law | reference | method, rtol | pputils.simulate (ms) | CPU (ms) | plain solve_ivp (ms) "
+              "| python-control (ms) | max pose diff. solve_ivp / control |", "|---|---|---|---|---|---|---|---|"]
+    for r in report["simulate"]:
+        lines.append(f"| {r['law']} | {r['reference'] or '–'} | {r['method']}, {r['rtol']:.0e} | {_f(r['simulate_ms'])} "
+                     f"| {_f(r.get('simulate_cpu_ms'))} | {_f(r['solve_ivp_ms'])} | {_f(r['control_ms'])} "
+                     f"| {_f(r['solve_ivp_agree'], '.1e')} / {_f(r['control_agree'], '.1e')} |")
+    w = report.get("widget")
+    if w:
+        lines += ["", f"Widget update ({w['what']}): {_f(w['ms'])} ms, CPU {_f(w.get('cpu_ms'))} ms "
+                      f"(target {TARGETS['widget_ms']:g} ms)."]
+    if report.get("batch"):
+        lines += ["", "| batch law | poses | 20 s each, total (s) | CPU (s) | per trajectory (ms) |",
+                  "|---|---|---|---|---|"]
+        for r in report["batch"]:
+            lines.append(f"| {r['law']} {r['reference'] or ''} | {r['n']} | {_f(r['s'], '.3f')} "
+                         f"| {_f(r.get('cpu_s'), '.3f')} | {_f(r['per_trajectory_ms'], '.2f')} |")
+    b = report.get("build")
+    if b:
+        for name, label in (("book", "clean `make book`"), ("nbval", "nbval of the book")):
+            e = b[name]
+            lines.append("")
+            lines.append(f"{label}: " + (f"{e['s']:.0f} s" + ("" if e.get("ok") else " (FAILED)") if e.get("s") else e["note"]))
+    if report.get("accuracy"):
+        lines += ["", "Integrator candidates (error: max world-pose difference from DOP853 rtol 1e-12):", "",
+                  "| law | reference | method | rtol | time (ms) | error | nfev |", "|---|---|---|---|---|---|---|"]
+        for r in report["accuracy"]:
+            lines.append(f"| {r['law']} | {r['reference'] or '–'} | {r['method']} | {r['rtol']:.0e} | {_f(r['ms'])} "
+                         f"| {_f(r['err'], '.1e')} | {r['nfev']} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m bench.run", description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--no-build", action="store_true", help="skip the site build and nbval timings")
+    ap.add_argument("--no-accuracy", action="store_true", help="skip the integrator study")
+    ap.add_argument("--quick", action="store_true", help="batch sizes 1 and 100 only")
+    ap.add_argument("--out", default=str(ROOT / "book" / "data"))
+    args = ap.parse_args(argv)
+    report = {"machine": machine(), "repeats": args.repeats, "targets": TARGETS}
+    print("== simulate", flush=True)
+    report["simulate"] = bench_simulate(args.repeats)
+    print("== widget", flush=True)
+    report["widget"] = bench_widget(args.repeats)
+    print("== batch", flush=True)
+    sizes = (1, 100) if args.quick else (1, 100, 10_000)
+    report["batch"] = bench_batch([("3.3", None), ("3.16c", None), ("4.23", "heating")], sizes)
+    if not args.no_accuracy:
+        print("== accuracy", flush=True)
+        report["accuracy"] = accuracy.study(cases(), repeats=max(1, args.repeats // 2))
+    if not args.no_build:
+        print("== build", flush=True)
+        report["build"] = bench_build()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench.json").write_text(json.dumps(report, indent=1, default=str))
+    md = markdown(report)
+    (out / "bench.md").write_text(md)
+    print(md)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

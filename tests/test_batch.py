@@ -1,0 +1,136 @@
+"""The batch simulator against one-at-a-time :func:`pputils.simulate`.
+
+For each law family, 20 random feasible poses are run both ways. Metrics and tolerances:
+
+* status (why the run stopped) is the same, except that a run may end "goal" in one and
+  "singular" in the other: at the end of (3.16) r reaches 1e-12 within milliseconds of the
+  at-rest condition, which may hold only for a few ms. simulate() finds these conditions by
+  events, the batch checks them at its step ends (steps <= dt = 0.01 s near the goal);
+* runs that end at t_final: final goal errors equal within 1e-5 (both integrators are run
+  to about 1e-6 relative accuracy) and times to the goal (settling time, tol 0.01) both
+  None/nan or equal within 0.02 s (two output samples); a pose whose error ends within
+  2 % of the tolerance is skipped for this check, since either answer is right there;
+* runs that stop early: for at least 80 % of them the batch stops within 0.05 s of
+  simulate() (a short at-rest dip can be missed between step ends, and the batch then
+  stops at the next one);
+* bounds: the batch flags a violation exactly when simulate() raises BoundViolation; both
+  margins are positive and within 1e-2 of each other (the bounds of (3.5) and (3.16)
+  shrink fast near the stop, whose time differs slightly); for runs to t_final the batch's
+  margin is at most simulate()'s + 1e-3 (it samples the interior stages of its steps,
+  simulate() a 0.01 s grid).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pputils import BoundViolation, simulate
+from pputils.batch import BatchResult, simulate_batch
+from pputils.simulation import prepare
+
+CASES = [("3.5", None), ("3.16c", None), ("3.9", None), ("4.23", "heating"), ("4.17", "oscillator"), ("2.19", None)]
+N = 20
+
+
+def feasible_poses(law: str, reference, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        q = (rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-math.pi, math.pi))
+        try:
+            prepare(law, q, reference=reference)
+        except ValueError:
+            continue
+        out.append(q)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("law,reference", CASES)
+def test_batch_agrees_with_simulate(law, reference):
+    q0s = feasible_poses(law, reference, N, seed=7)
+    b = simulate_batch(law, q0s, reference=reference)
+    assert isinstance(b, BatchResult)
+    assert b.final_state.shape[0] == N and b.time_to_goal.shape == (N,)
+    stop_close = []
+    for i, q0 in enumerate(q0s):
+        try:
+            r = simulate(law, q0, reference=reference)
+        except BoundViolation as exc:
+            assert b.violated[exc.coordinate][i], f"pose {i}: simulate() crossed {exc.coordinate}, the batch did not"
+            continue
+        assert not any(v[i] for v in b.violated.values()), f"pose {i}: only the batch reports a violation"
+        early = {"goal", "singular"}
+        assert b.status[i] == r.status or {b.status[i], r.status} <= early, f"pose {i}: {b.status[i]} vs {r.status}"
+        if r.status == "t_final":
+            assert abs(b.final_error[i] - r.goal_error[-1]) <= 1e-5, f"pose {i}: final error"
+            ttg = r.time_to_goal()
+            if abs(r.goal_error[-1] - 0.01) > 2e-4:
+                if ttg is None:
+                    assert math.isnan(b.time_to_goal[i]), f"pose {i}: batch ttg {b.time_to_goal[i]} vs None"
+                else:
+                    assert abs(b.time_to_goal[i] - ttg) <= 0.02, f"pose {i}: ttg {b.time_to_goal[i]} vs {ttg}"
+        else:
+            stop_close.append(abs(b.t_stop[i] - r.t[-1]) <= 0.05)
+            if b.status[i] == r.status == "goal":
+                assert b.reached[i] and b.final_error[i] < 1e-3
+                assert abs(b.time_to_goal[i] - r.time_to_goal()) <= 0.02 + abs(b.t_stop[i] - r.t[-1])
+        for name, m in r.margins().items():
+            assert b.min_margin[name][i] > 0 and m["margin"] > 0
+            if r.status == "t_final":  # same horizon: the batch, sampling more finely, sees no larger margin
+                assert b.min_margin[name][i] <= m["margin"] + 1e-3, f"pose {i}: margin of {name}"
+            assert abs(b.min_margin[name][i] - m["margin"]) <= 1e-2, f"pose {i}: margin of {name}"
+    if stop_close:
+        assert np.mean(stop_close) >= 0.8, f"stop times within 0.05 s for only {np.mean(stop_close):.0%} of poses"
+
+
+def test_per_pose_parameters_follow_each_pose():
+    """rho0_r = 2 r0 (Fig. 3.10) is resolved per pose: a far pose must not see a near pose's bound."""
+    q0s = np.array([[-0.1, -0.1, 0.0], [-3.0, -3.0, 0.0]])
+    b = simulate_batch("3.16c", q0s)
+    for i, q0 in enumerate(q0s):
+        r = simulate("3.16c", q0)
+        assert abs(b.min_margin["r"][i] - r.margins()["r"]["margin"]) <= 2e-3
+
+
+def test_dfl_sign_groups():
+    """Poses in all four quadrants (four branches of T_b for (2.19)) in one batch."""
+    q0s = np.array([[1.0, 1.0, 0.3], [-1.0, 1.0, 0.3], [1.0, -1.0, 2.5], [-1.0, -1.0, 0.3]])
+    b = simulate_batch("2.19", q0s)
+    for i, q0 in enumerate(q0s):
+        r = simulate("2.19", q0)
+        assert b.status[i] == r.status
+        assert abs(b.time_to_goal[i] - r.time_to_goal()) <= 0.02
+
+
+def test_deterministic():
+    q0s = feasible_poses("3.16c", None, 10, seed=3)
+    a, b = simulate_batch("3.16c", q0s), simulate_batch("3.16c", q0s)
+    np.testing.assert_array_equal(a.final_state, b.final_state)
+    np.testing.assert_array_equal(a.time_to_goal, b.time_to_goal)
+
+
+def test_infeasible_pose_is_named_by_index():
+    q0s = np.array([[-1.0, -1.0, 0.0], [-1.0, -1.0, math.pi]])  # the second faces away: gamma = pi
+    with pytest.raises(ValueError, match=r"q0s\[1\]"):
+        simulate_batch("3.9", q0s)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((3,)), np.zeros((2, 2)), np.zeros((0, 3))])
+def test_bad_shape(bad):
+    with pytest.raises(ValueError, match="shape"):
+        simulate_batch("3.3", bad)
+
+
+def test_violation_is_detected():
+    """(3.13) as printed can leave its gamma bound once rho < 1: the batch must flag what simulate() raises."""
+    q0s = feasible_poses("3.13", None, 30, seed=11)
+    b = simulate_batch("3.13", q0s)
+    for i, q0 in enumerate(q0s):
+        try:
+            simulate("3.13", q0)
+            raised = False
+        except BoundViolation:
+            raised = True
+        assert bool(b.violated["gamma"][i]) == raised, f"pose {i}"
