@@ -11,7 +11,7 @@ import numpy as np
 from .simulation import SimulationResult
 
 __all__ = ["LABELS", "new_figure", "plot_coords", "plot_inputs", "plot_path", "plot_bound", "plot_barrier",
-           "draw_unicycle", "table"]
+           "draw_unicycle", "table", "summary", "provenance", "panel", "plot_lyapunov", "same_ylim"]
 
 #: axis labels of the coordinates (mathtext)
 LABELS = {
@@ -77,7 +77,12 @@ def plot_path(ax, res: SimulationResult, *, title: str | None = None, n_poses: i
               label: str | None = None, style: str = "-"):
     """The path in the plane with a few poses drawn along it, the start and the goal."""
     ax.plot(res.x, res.y, style, color=color, label=label)
-    idx = np.linspace(0, len(res.t) - 1, n_poses).astype(int)
+    # poses equally spaced along the path (not in time: most runs spend their end at the goal)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(res.x), np.diff(res.y)))])
+    if s[-1] > 0:
+        idx = np.searchsorted(s, np.linspace(0.0, s[-1], n_poses)).clip(0, len(s) - 1)
+    else:
+        idx = np.array([0])
     span = max(np.ptp(res.x), np.ptp(res.y), 0.5)
     for i in idx:
         draw_unicycle(ax, res.x[i], res.y[i], res.theta[i], size=0.05 * span, color=color, alpha=0.6)
@@ -147,9 +152,17 @@ def provenance_text(*results: SimulationResult) -> str:
     return f"pputils {__version__} | " + " | ".join(parts)
 
 
-def provenance(fig, *results: SimulationResult, fontsize: float = 6.5):
-    """Write the provenance line under the figure (and keep it in ``fig.pputils_provenance``)."""
-    text = provenance_text(*results)
+def provenance(fig, *results: SimulationResult, fontsize: float = 6.5, note: str | None = None):
+    """Write the provenance line under the figure (and keep it in ``fig.pputils_provenance``).
+
+    ``note`` describes what is behind a figure that has no simulation (a diagram, a
+    plotted formula); it is appended to (or, without results, replaces) the law list.
+    """
+    if results:
+        text = provenance_text(*results) + (f" | {note}" if note else "")
+    else:
+        from . import __version__
+        text = f"pputils {__version__} | {note or 'no simulation'}"
     fig.pputils_provenance = text
     import textwrap
     fig.text(0.5, 0.0, "\n".join(textwrap.wrap(text, 180)), ha="center", va="top", fontsize=fontsize, color="0.35")
@@ -170,8 +183,39 @@ def summary(*results: SimulationResult, labels: list[str] | None = None, tol: fl
                             for k, m in s["bounds"].items()) or "-"
         name = labels[i] if labels else res.law + (f" ({res.reference})" if res.reference else "")
         rows.append({"run": name,
-                     "time to goal [s]": f"{ttg:.2f}" if ttg is not None else f"not within {s['t_end']:.0f} s",
+                     "time to goal [s]": f"{ttg:.2f}" if ttg is not None else f"not within {s['t_end']:.0f} s" if s["t_end"] >= 10 else f"not within {s['t_end']:.2g} s",
                      "peak |v| [m/s]": f"{s['peak_abs_v']:.3g}",
                      "peak |omega| [rad/s]": f"{s['peak_abs_omega']:.3g}",
                      "smallest bound margin": margins})
     return table(rows, ["run", "time to goal [s]", "peak |v| [m/s]", "peak |omega| [rad/s]", "smallest bound margin"])
+
+
+def panel(ax, letter: str, text: str):
+    """Title a subplot as a lettered panel of its figure: ``(a) text``."""
+    ax.set_title("")
+    ax.set_title(f"({letter}) {text}", fontsize="medium", loc="left")
+    return ax
+
+
+def plot_lyapunov(ax, *results: SimulationResult, labels: list[str] | None = None, title: str | None = None,
+                  log: bool = True):
+    """The Lyapunov function V(t) of each run (log scale by default), to see whether it ever increases."""
+    for i, res in enumerate(results):
+        label = labels[i] if labels else f"law {res.law}"
+        ax.plot(res.t, res.V, label=label, color=f"C{i}")
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$V$")
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or "Lyapunov function")
+    return ax
+
+
+def same_ylim(*axes):
+    """Give ``axes`` a common y range (for side-by-side comparisons)."""
+    lo = min(ax.get_ylim()[0] for ax in axes)
+    hi = max(ax.get_ylim()[1] for ax in axes)
+    for ax in axes:
+        ax.set_ylim(lo, hi)
+    return axes
