@@ -2,7 +2,7 @@
 VENV := .venv
 BIN  := $(VENV)/bin
 
-.PHONY: venv assets book test clean distclean
+.PHONY: venv assets book browser test clean distclean
 
 venv: $(VENV)/.stamp
 
@@ -21,7 +21,11 @@ assets:
 book: venv assets
 	$(BIN)/jupyter-book build . --all -W -n --keep-going
 
-# Unit tests, book build, notebook outputs (nbval), offline browser check.
+# The browser suite against the built site (tests/browser; screenshots in _build/screenshots).
+browser: venv
+	bash scripts/browser.sh
+
+# Unit tests, book build, notebook outputs (nbval), browser suite.
 test: venv assets
 	bash scripts/test.sh
 

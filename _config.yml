@@ -17,21 +17,35 @@ parse:
 bibtex_bibfiles:
   - book/references.bib
 
+# The repository the launch buttons (Binder, Colab) and the notebooks' install cell point at.
+# PLACEHOLDER: there is no public repository yet; change url (and branch) here when there is.
+repository:
+  url: https://github.com/pp-unicycle/pp-unicycle
+  branch: main
+  path_to_book: ""
+
 html:
+  favicon: book/favicon.svg   # without one, browsers request /favicon.ico (a 404 in the browser suite)
   use_repository_button: false
   use_issues_button: false
   use_edit_page_button: false
   use_multitoc_numbering: true
 
+# Rocket menu of each notebook page: open it on Binder or Colab (the page's first cell
+# installs pputils there when missing). The download menu offers the .ipynb.
 launch_buttons:
-  binderhub_url: ""
-  colab_url: ""
+  notebook_interface: jupyterlab
+  binderhub_url: https://mybinder.org
+  colab_url: https://colab.research.google.com
   thebe: false
 
 sphinx:
   extra_extensions:
     - sphinx_exercise
+    - pputils.explorer   # sets PPUTILS_STATIC=1: explore() renders kernel-free explorers, no widgets
   config:
+    # without it, pydata-sphinx-theme logs "Got invalid theme mode" (a console error) on every page
+    html_context: {default_mode: light}
     bibtex_reference_style: author_year
     numfig: true
     numfig_secnum_depth: 1   # "Figure 3.10": numbered per chapter (needs numbered: true in _toc.yml)

@@ -19,13 +19,5 @@ echo "== book build (warnings are errors)"
 echo "== notebooks re-run and compared with their saved outputs (nbval)"
 pytest_ok --nbval --nbval-current-env book
 
-echo "== built pages in headless chromium, without network"
-pages=$(cd _build/html && find . \( -path ./_static -o -path ./_sources -o -path ./vendor \) -prune \
-          -o -name '*.html' -not -name genindex.html -not -name search.html -print | sed 's|^\./||' | sort | tr '\n' ' ')
-check="$bin/python scripts/offline_check.py $pages"
-if unshare -n true 2>/dev/null; then
-  unshare -n sh -c "ip link set lo up && $check"
-else
-  echo "(unshare -n not permitted here: checking with the network on)"
-  $check
-fi
+echo "== built site in headless chromium, without network (tests/browser, screenshots in _build/screenshots)"
+bash scripts/browser.sh

@@ -1,0 +1,183 @@
+"""The kernel-free explorer of the static site (pputils.explorer)."""
+from __future__ import annotations
+
+import base64
+import io
+import json
+import re
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pytest  # noqa: E402
+
+from pputils import explorer  # noqa: E402
+from pputils.simulation import SimulationError  # noqa: E402
+
+
+def line_figure(a: float = 1.0, b: float = 2.0, style: str = "-") -> "plt.Figure":
+    """A cheap figure whose pixels depend on every parameter; a < 0 is infeasible."""
+    if a < 0:
+        raise ValueError(f"a = {a} must be >= 0")
+    if b > 100:
+        raise SimulationError("diverged", 1.0)
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot([0, 1, 2], [0, a, b], style)
+    ax.set_ylim(-1, 10)
+    fig.pputils_provenance = f"test | a={a}, b={b}, style={style}"
+    return fig
+
+
+line_figure.figure_number = "9.1"
+
+
+def payload(html: str) -> dict:
+    m = re.search(r'<script type="application/json" class="pp-explorer-data">(.*?)</script>', html, re.S)
+    assert m, "no data block"
+    return json.loads(m.group(1))
+
+
+def test_grid_has_every_combination():
+    ex = explorer.build(line_figure, {"a": [0.0, 1.0, 3.0], "b": [2.0, 5.0]}, {"a": 1.0, "b": 2.0})
+    assert ex.mode == "grid"
+    assert set(ex.frames) == {(i, j) for i in range(3) for j in range(2)}
+    assert ex.defaults == (1, 0)
+    assert ex.frames[(2, 1)].values == {"a": 3.0, "b": 5.0}
+    assert ex.frames[(2, 1)].provenance == "test | a=3.0, b=5.0, style=-"
+    srcs = {f.src for f in ex.frames.values()}
+    assert len(srcs) == 6, "frames of different values must differ"
+
+
+def test_single_mode_varies_one_parameter_at_a_time():
+    ex = explorer.build(line_figure, {"a": [0.0, 1.0, 2.0, 3.0], "b": [2.0, 4.0, 6.0]}, {"a": 1.0, "b": 2.0},
+                        max_grid=5)
+    assert ex.mode == "single"
+    assert set(ex.frames) == {(0, 0), (1, 0), (2, 0), (3, 0), (1, 1), (1, 2)}
+    assert payload(ex.html())["mode"] == "single"
+
+
+def test_budget_forces_single_mode():
+    ex = explorer.build(line_figure, {"a": [0.0, 1.0], "b": [2.0, 3.0]}, budget=10)
+    assert ex.mode == "single"
+
+
+def test_default_missing_from_values_is_inserted_in_order():
+    ex = explorer.build(line_figure, {"a": [0.0, 3.0]}, {"a": 1.5})
+    assert ex.values == ((0.0, 1.5, 3.0),)
+    assert ex.defaults == (1,)
+
+
+def test_infeasible_values_show_the_error():
+    ex = explorer.build(line_figure, {"a": [-1.0, 1.0], "b": [2.0, 200.0]}, {"a": 1.0, "b": 2.0})
+    bad = ex.frames[(0, 0)]
+    assert bad.src is None and bad.error == "ValueError: a = -1.0 must be >= 0"
+    assert ex.frames[(1, 1)].error == "SimulationError: diverged"
+    data = payload(ex.html())
+    assert data["frames"]["0,0"]["error"].startswith("ValueError")
+
+
+def test_unexpected_errors_are_not_hidden():
+    def broken(a: float = 1.0):
+        raise ZeroDivisionError("bug")
+
+    with pytest.raises(ZeroDivisionError):
+        explorer.build(broken, {"a": [1.0]})
+
+
+def test_html_is_deterministic_and_self_contained():
+    static = {"a": [0.0, 2.0], "style": ["-", "--"]}
+    one = explorer.build(line_figure, static, {"a": 0.0}).html()
+    two = explorer.build(line_figure, static, {"a": 0.0}).html()
+    assert one == two
+    assert re.search(r"https?://", one) is None, "the explorer must load nothing"
+    assert one.count('type="range"') == 2
+    uid = re.search(r'<div class="pp-explorer" id="(ppx-[0-9a-f]{12})"', one).group(1)
+    assert f'getElementById("{uid}")' in one
+    assert 'data-figure="9.1"' in one and "Explore Figure 9.1" in one
+    assert "precomputed frames" in one and "run the notebook" in one
+
+
+def test_uid_depends_on_values():
+    a = explorer.build(line_figure, {"a": [0.0, 2.0]})
+    b = explorer.build(line_figure, {"a": [0.0, 3.0]})
+    assert a.uid != b.uid
+
+
+def test_frames_are_small_palette_pngs_without_metadata():
+    from PIL import Image
+
+    ex = explorer.build(line_figure, {"a": [1.0]})
+    src = ex.frames[(0,)].src
+    assert src.startswith("data:image/png;base64,")
+    img = Image.open(io.BytesIO(base64.b64decode(src.split(",", 1)[1])))
+    assert img.mode == "P" and len(img.getpalette()) // 3 <= explorer.COLORS
+    assert "Software" not in img.info
+    assert len(src) < 40_000
+
+
+def test_script_does_not_break_out_of_its_json_block():
+    def nasty(a: float = 1.0):
+        raise ValueError("</script><script>alert(1)</script>")
+
+    html = explorer.build(nasty, {"a": [1.0]}).html()
+    assert html.count("</script>") == 2
+
+
+def test_empty_static_is_rejected():
+    with pytest.raises(ValueError, match="at least one"):
+        explorer.build(line_figure, {})
+    with pytest.raises(ValueError, match="no values"):
+        explorer.build(line_figure, {"a": []})
+
+
+@pytest.mark.parametrize("value, on", [("1", True), ("yes", True), ("0", False), ("", False), (None, False)])
+def test_static_mode_follows_the_environment(monkeypatch, value, on):
+    if value is None:
+        monkeypatch.delenv(explorer.STATIC_ENV, raising=False)
+    else:
+        monkeypatch.setenv(explorer.STATIC_ENV, value)
+    assert explorer.static_mode() is on
+
+
+def test_sphinx_setup_turns_static_mode_on_and_drops_the_cdn_stylesheet(monkeypatch):
+    from docutils import nodes
+
+    monkeypatch.delenv(explorer.STATIC_ENV, raising=False)
+    hooks = {}
+
+    class App:
+        def connect(self, event, fn):
+            hooks[event] = fn
+
+    assert explorer.setup(App())["parallel_read_safe"]
+    assert explorer.static_mode()
+    link = ('<link rel="stylesheet"\nhref="https://maxcdn.bootstrapcdn.com/font-awesome/4.4.0/css/'
+            'font-awesome.min.css">')
+    doc = nodes.section()
+    doc += nodes.raw("", link + "\n<div class='animation'></div>", format="html")
+    hooks["doctree-read"](None, doc)
+    text = doc.children[0].astext()
+    assert "maxcdn" not in text and "<div class='animation'></div>" in text
+
+
+def test_sphinx_source_read_drops_saved_widget_state(tmp_path):
+    hooks = {}
+
+    class App:
+        class env:  # noqa: N801
+            @staticmethod
+            def doc2path(docname):
+                return str(tmp_path / (docname + (".ipynb" if docname.startswith("nb") else ".md")))
+
+        def connect(self, event, fn):
+            hooks[event] = fn
+
+    explorer.setup(App())
+    nb = {"cells": [], "metadata": {"kernelspec": {"name": "python3"}, "widgets": {"state": {}}}, "nbformat": 4}
+    source = [json.dumps(nb)]
+    hooks["source-read"](App(), "nb_ch3", source)
+    assert json.loads(source[0])["metadata"] == {"kernelspec": {"name": "python3"}}
+    markdown = ['{"widgets": 1}']
+    hooks["source-read"](App(), "page", markdown)
+    assert markdown == ['{"widgets": 1}']

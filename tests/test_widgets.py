@@ -1,0 +1,102 @@
+"""pputils.widgets.explore: ipywidgets in a kernel, the kernel-free explorer on the static site."""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import ipywidgets as W  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import pytest  # noqa: E402
+
+from pputils import explorer, widgets  # noqa: E402
+from pputils.widgets import Slider, explore  # noqa: E402
+
+calls: list[dict] = []
+
+
+def fig_demo(k1: float = 1.0, k2: float = 2.0, law: str = "3.3") -> "plt.Figure":
+    calls.append({"k1": k1, "k2": k2, "law": law})
+    if k1 <= 0:
+        raise ValueError("k1 must be positive")
+    fig, ax = plt.subplots(figsize=(2, 2))
+    ax.plot([0, 1], [k1, k2])
+    return fig
+
+
+@pytest.fixture(autouse=True)
+def fresh(monkeypatch):
+    calls.clear()
+    widgets._used_ids.clear()
+    monkeypatch.delenv(explorer.STATIC_ENV, raising=False)
+    yield
+    plt.close("all")
+
+
+def test_slider_checks_its_value():
+    assert Slider(0, 1, 0.1, 0.5) == (0, 1, 0.1, 0.5)
+    with pytest.raises(ValueError):
+        Slider(0, 1, 0.1, 2)
+
+
+def test_live_mode_builds_ipywidgets_and_redraws():
+    box = explore(fig_demo, fixed={"k2": 3.0}, k1=(0.1, 5, 0.1, 1.0), law=["3.3", "3.5"])
+    assert isinstance(box, W.VBox)
+    controls, error, out = box.children
+    slider, dropdown = controls.children
+    assert isinstance(slider, W.FloatSlider) and slider.value == 1.0
+    assert isinstance(dropdown, W.Dropdown) and dropdown.value == "3.3"
+    assert calls[-1] == {"k1": 1.0, "k2": 3.0, "law": "3.3"}
+    slider.value = 2.0
+    assert calls[-1]["k1"] == 2.0
+    slider.min = -1.0
+    slider.value = -0.5
+    assert "k1 must be positive" in error.value
+
+
+def test_static_mode_shows_no_widget(monkeypatch):
+    monkeypatch.setenv(explorer.STATIC_ENV, "1")
+    from ipywidgets.widgets import widget
+
+    before = len(widget._instances)
+    view = explore(fig_demo, static={"k1": [0.5, 2.0], "k2": [1.0, 2.0]}, k1=(0.1, 5, 0.1, 1.0))
+    assert isinstance(view, widgets.StaticView)
+    assert not isinstance(view, W.Widget) and len(widget._instances) == before
+    ex = view.explorer
+    assert ex.params == ("k1", "k2") and ex.values[0] == (0.5, 1.0, 2.0)   # the slider default inserted
+    assert ex.defaults == (1, 1)                                              # k2 from the signature
+    assert ex.mode == "grid" and len(ex.frames) == 6
+    assert view._bundle()["text/html"] == view.html and "<input type=\"range\"" in view.html
+
+
+def test_static_mode_without_static_values_uses_the_slider_ranges(monkeypatch):
+    monkeypatch.setenv(explorer.STATIC_ENV, "1")
+    view = explore(fig_demo, k1=(-1, 3, 0.5, 1.0), law=["3.3", "3.5"])
+    assert view.explorer.values == ((-1.0, 0.0, 1.0, 2.0, 3.0), ("3.3", "3.5"))
+    assert view.explorer.frames[(0, 0)].error == "ValueError: k1 must be positive"
+
+
+def test_static_names_must_be_parameters():
+    with pytest.raises(ValueError, match="k9"):
+        explore(fig_demo, static={"k9": [1, 2]}, k1=(0.1, 5, 0.1, 1.0))
+
+
+def test_same_explorer_twice_gets_distinct_ids(monkeypatch):
+    monkeypatch.setenv(explorer.STATIC_ENV, "1")
+    a = explore(fig_demo, static={"k1": [1.0, 2.0]})
+    b = explore(fig_demo, static={"k1": [1.0, 2.0]})
+    assert b.explorer.uid == a.explorer.uid + "-2"
+    assert a.html.replace(a.explorer.uid, "X") == b.html.replace(b.explorer.uid, "X")
+
+
+def test_displayed_once_per_cell(monkeypatch):
+    shown = []
+    monkeypatch.setattr(widgets, "display", lambda obj, raw=False: shown.append(obj))
+    monkeypatch.setattr(widgets, "_cell", lambda: 7)
+    monkeypatch.setenv(explorer.STATIC_ENV, "1")
+    view = explore(fig_demo, static={"k1": [1.0]})
+    assert len(shown) == 1
+    view._ipython_display_()                 # the cell's echo of the returned object
+    assert len(shown) == 1
+    monkeypatch.setattr(widgets, "_cell", lambda: 8)
+    view._ipython_display_()                 # shown again from a later cell
+    assert len(shown) == 2
