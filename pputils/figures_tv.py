@@ -286,19 +286,23 @@ BOUNDED = ("4.17", "4.20", "4.23")
 
 
 @register("4.15")
-def fig_4_15(t_show: float = 15.0, **kw) -> plt.Figure:
+def fig_4_15(t_show: float = 15.0, rho_bar: float | None = None, l: float | None = None, **kw) -> plt.Figure:
     """Fig 4.15: e3 and the barrier term -ln cos(e3_hat) of the three bounded laws, each tuned.
 
     (a) heating function, (b) oscillator. The gains are those found by
     :func:`pputils.tuning.tune` (criterion and search described there); ``kw`` may
-    give the initial pose ``x0, y0, theta0``.
+    give the initial pose ``x0, y0, theta0`` (the gains are then tuned again from it).
+    ``rho_bar`` (the constant bound of (4.20)) and ``l`` (the decay rate of rho(t) in (4.23))
+    change the bounds while keeping the tuned gains, which is what the explorer varies.
     """
     from .tuning import tuned
+    bounds = {"4.17": {}, "4.20": {"rho_bar": rho_bar}, "4.23": {"l": l}}
     fig, axes = plotting.new_figure(2, 2, width=10.0, height=3.3)
     runs = []
     for row, ref in enumerate(("heating", "oscillator")):
         for j, law in enumerate(BOUNDED):
-            res = run(law, ref, **_pose(kw), **tuned(law, ref, **_pose(kw)))
+            extra = {k: v for k, v in bounds[law].items() if v is not None}
+            res = run(law, ref, **_pose(kw), **{**tuned(law, ref, **_pose(kw)), **extra})
             runs.append(res)
             axes[row, 0].plot(res.t, res.e3, color=f"C{j}", label=f"({law})")
             plotting.plot_barrier(axes[row, 1], res, "e3", label=f"({law})")

@@ -30,9 +30,7 @@ ANIMATION_PAGE = "book/ch5_ros"
 #: Chapter checks ("figures", "explorers", "animation") that cannot pass yet, by page.
 #: They are strict xfails: they must fail now, and they fail the suite once they pass,
 #: until removed from here. Empty it as the chapters land; it must be empty at release.
-PENDING = {
-    "book/ch4_time_varying": {"explorers"},      # Figure 4.15 has no explore() cell yet
-}
+PENDING: dict[str, set[str]] = {}
 #: Largest total a page may download (HTML, images, scripts, fonts).
 MAX_PAGE_BYTES = 10_000_000
 

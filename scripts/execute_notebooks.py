@@ -1,0 +1,29 @@
+"""Re-execute notebooks in place so that their saved outputs (which nbval checks) are current.
+
+Usage: python scripts/execute_notebooks.py [book/ch3_polar.ipynb ...]   (default: every notebook in book/)
+Run it after a change to pputils that changes a printed number; commit the notebooks it rewrites.
+Saved widget state is dropped (the static site does not use it).
+"""
+from __future__ import annotations
+
+import glob
+import sys
+import time
+
+import nbformat
+from nbclient import NotebookClient
+
+
+def execute(path: str) -> float:
+    nb = nbformat.read(path, as_version=4)
+    start = time.perf_counter()
+    NotebookClient(nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": "book"}}).execute()
+    nb.metadata.pop("widgets", None)
+    nbformat.write(nb, path)
+    return time.perf_counter() - start
+
+
+if __name__ == "__main__":
+    paths = sys.argv[1:] or sorted(glob.glob("book/*.ipynb"))
+    for p in paths:
+        print(f"{p}: {execute(p):.0f} s", flush=True)
