@@ -2,7 +2,7 @@
 VENV := .venv
 BIN  := $(VENV)/bin
 
-.PHONY: venv assets book browser test clean distclean
+.PHONY: venv assets book browser test bench notebooks clean distclean
 
 venv: $(VENV)/.stamp
 
@@ -28,6 +28,14 @@ browser: venv
 # Unit tests, book build, notebook outputs (nbval), browser suite.
 test: venv assets
 	bash scripts/test.sh
+
+# Benchmarks (not part of the tests): prints the table, writes book/data/bench.{json,md}.
+bench: venv
+	$(BIN)/python -m bench.run
+
+# Re-run every notebook in place (after a pputils change that alters a printed number).
+notebooks: venv
+	$(BIN)/python scripts/execute_notebooks.py
 
 clean:
 	rm -rf _build _assets .pytest_cache .hypothesis

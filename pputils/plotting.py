@@ -152,7 +152,7 @@ def provenance_text(*results: SimulationResult) -> str:
     return f"pputils {__version__} | " + " | ".join(parts)
 
 
-def provenance(fig, *results: SimulationResult, fontsize: float = 6.5, note: str | None = None):
+def provenance(fig, *results: SimulationResult, fontsize: float = 7.5, note: str | None = None):
     """Write the provenance line under the figure (and keep it in ``fig.pputils_provenance``).
 
     ``note`` describes what is behind a figure that has no simulation (a diagram, a
