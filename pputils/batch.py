@@ -39,6 +39,10 @@ from .kinematics import wrap
 from .laws import get_law
 from .simulation import R_MIN, Setup, closed_loop, prepare
 
+#: polar laws: interior stages closer than this to the goal are left out of the margins (the
+#: polar angles of a trial point that close are meaningless; simulate() stops at R_MIN by an event)
+R_STAGE = 1e-9
+
 __all__ = ["simulate_batch", "BatchResult"]
 
 #: default relative / absolute tolerance of the batch integrator (see the module docstring)
@@ -233,6 +237,8 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
             ki, _, _, ci = _rates(cur, t + _C[i] * h, yi)
             ks.append(ki)
             for name, m in _margins(cur, t + _C[i] * h, ci).items():
+                if "r" in ci:  # a trial stage may land across the goal, where gamma (3.1) flips by pi
+                    m = np.where(ci["r"] < R_STAGE, np.inf, m)
                 stage_margin[name] = np.fmin(stage_margin.get(name, np.inf), m)
         y_new = y + h * sum(b * k for b, k in zip(_B, ks) if b)
         k7, v_new, w_new, coords_new = _rates(cur, t + h, y_new)
@@ -259,18 +265,20 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
         # stop conditions of simulate(), checked at the end of each accepted step
         stop = np.zeros(idx.size, dtype=bool)
         why = np.full(idx.size, "", dtype="<U8")
+        # at r < R_MIN the polar angles are undefined (simulate() stops there by an event, before
+        # reading them): such a step ends the run as "singular" and its margins are not recorded
+        sing = ok & (np.hypot(y_new[0], y_new[1]) < R_MIN) if s.law.family == "polar" else np.zeros_like(ok)
+        valid = ok & ~sing
         for name, m in _margins(cur, t_new, coords_new).items():
-            m = np.where(ok, m, np.inf)
+            m = np.where(valid, m, np.inf)
             crossed = ~(m > 0)
             out["margin"][name][idx] = np.minimum(out["margin"][name][idx],
-                                                  np.where(ok, np.fmin(m, stage_margin[name]), np.inf))
+                                                  np.where(valid, np.fmin(m, stage_margin[name]), np.inf))
             out["violated"][name][idx[crossed]] = True
             why[crossed & ~stop] = "violated"
             stop |= crossed
-        if s.law.family == "polar":
-            sing = ok & (np.hypot(y_new[0], y_new[1]) < R_MIN) & ~stop
-            why[sing] = "singular"
-            stop |= sing
+        why[sing & ~stop] = "singular"
+        stop |= sing
         goal = ok & _settled(cur, y_new, v_new, w_new, err_new, stop_tol) & ~stop
         why[goal] = "goal"
         stop |= goal

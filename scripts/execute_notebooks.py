@@ -2,7 +2,7 @@
 
 Usage: python scripts/execute_notebooks.py [book/ch3_polar.ipynb ...]   (default: every notebook in book/)
 Run it after a change to pputils that changes a printed number; commit the notebooks it rewrites.
-Saved widget state is dropped (the static site does not use it).
+Saved widget state and execution timestamps are dropped.
 """
 from __future__ import annotations
 
@@ -19,6 +19,8 @@ def execute(path: str) -> float:
     start = time.perf_counter()
     NotebookClient(nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": "book"}}).execute()
     nb.metadata.pop("widgets", None)
+    for cell in nb.cells:  # execution timestamps only make diffs noisy
+        cell.metadata.pop("execution", None)
     nbformat.write(nb, path)
     return time.perf_counter() - start
 

@@ -134,3 +134,17 @@ def test_violation_is_detected():
         except BoundViolation:
             raised = True
         assert bool(b.violated["gamma"][i]) == raised, f"pose {i}"
+
+
+def test_no_margin_artifact_when_a_polar_run_passes_the_goal():
+    """A trial stage across the goal (r ~ 0, gamma flipped by pi) must not count as a margin.
+
+    This pose of (3.16) once reported a gamma margin of -2.8 without a violation.
+    """
+    from pputils import simulate
+    q0 = [0.8153, 1.6322, 2.7153]
+    b = simulate_batch("3.16", np.array([q0]))
+    ref = simulate("3.16", q0).margins()
+    assert b.status[0] == "singular"
+    assert b.min_margin["gamma"][0] > 0 and not b.violated["gamma"][0]
+    assert b.min_margin["gamma"][0] == pytest.approx(ref["gamma"]["margin"], abs=1e-2)
