@@ -336,3 +336,20 @@ def progress_table(results: list[SimulationResult], labels: list[str], times=(10
         row[f"settles (< {tol:g}) at [s]"] = f"{ttg:.1f}" if ttg is not None else f"not within {res.t[-1]:.0f} s"
         rows.append(row)
     return plotting.table(rows, list(rows[0]))
+
+
+def e3_settling(res: SimulationResult, tol: float) -> str:
+    """Time after which |e3| stays below ``tol`` (formatted: seconds, "0", or "not settled")."""
+    above = np.flatnonzero(np.abs(res.e3) >= tol)
+    if above.size == 0:
+        return "0"
+    return f"{res.t[above[-1]]:.2f}" if above[-1] < len(res.t) - 1 else "not settled"
+
+
+def tuned_table(results: list[SimulationResult], labels: list[str]) -> str:
+    """The table under Fig 4.15: e3 settling to 0.05 and 0.01, final pose error, peak inputs."""
+    cols = ["run", "|e3| < 0.05 after [s]", "|e3| < 0.01 after [s]", "pose error at 30 s", "peak |v|", "peak |omega|"]
+    rows = [dict(zip(cols, [lab, e3_settling(res, 0.05), e3_settling(res, 0.01), f"{res.goal_error[-1]:.3f}",
+                            f"{np.max(np.abs(res.v)):.3g}", f"{np.max(np.abs(res.omega)):.3g}"]))
+            for res, lab in zip(results, labels)]
+    return plotting.table(rows, cols)

@@ -82,3 +82,15 @@ def test_metrics_of_one_run():
     assert m["margin_name"] == "e3" and m["margin"] > 0
     assert m["path_length"] > np.hypot(1.0, 1.0) - 1e-9
     assert m["effort"] > 0 and m["peak_v"] == pytest.approx(np.max(np.abs(res.v)))
+
+
+def test_e3_settling_time_is_the_last_exit_from_the_band():
+    import numpy as np
+    from pputils import figures_tv as ftv, simulate
+    res = simulate("4.23", (-1, -1, 0), reference="oscillator", t_final=10.0)
+    t_s = float(ftv.e3_settling(res, 0.05))
+    after = res.t > t_s + 1e-9
+    assert np.all(np.abs(res.e3[after]) < 0.05) and np.abs(res.e3[res.t <= t_s]).max() >= 0.05
+    assert ftv.e3_settling(res, 1e-12) == "not settled"
+    text = ftv.tuned_table([res], ["4.23 (oscillator)"])
+    assert text.splitlines()[2].startswith("4.23 (oscillator)")
