@@ -10,6 +10,8 @@
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 ArrayLike = float | np.ndarray
@@ -19,7 +21,14 @@ __all__ = ["wrap", "unicycle", "to_goal_frame", "from_goal_frame", "polar", "pol
 
 
 def wrap(angle: ArrayLike) -> ArrayLike:
-    """Wrap an angle to (-pi, pi]."""
+    """Wrap an angle to (-pi, pi].
+
+    A plain float takes a scalar path through :mod:`math` (Python's % is the floor modulo
+    of ``np.mod``), as in :mod:`pputils.limits`: the simulator calls this with floats.
+    """
+    if isinstance(angle, float):
+        a = (angle + math.pi) % (2.0 * math.pi) - math.pi
+        return math.pi if a == -math.pi else a
     a = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
     # np.mod maps +pi to -pi; the thesis' convention (and ours) keeps +pi
     a = np.where(a == -np.pi, np.pi, a)
@@ -60,6 +69,9 @@ def polar(x: ArrayLike, y: ArrayLike, theta: ArrayLike) -> tuple[ArrayLike, Arra
     (shifted by pi) from the x axis. At r = 0 both angles are undefined: callers stop
     before that (see :func:`pputils.simulate`).
     """
+    if isinstance(x, float) and isinstance(y, float) and isinstance(theta, float):
+        gamma = wrap(math.atan2(y, x) - theta + math.pi)
+        return math.hypot(x, y), gamma, wrap(gamma + theta)
     r = np.hypot(x, y)
     gamma = wrap(np.arctan2(y, x) - theta + np.pi)
     delta = wrap(gamma + theta)
@@ -78,6 +90,10 @@ def tracking_error(x: ArrayLike, y: ArrayLike, theta: ArrayLike,
 
     e = R(theta) [x_d - x, y_d - y, theta_d - theta]^T, with e3 wrapped to (-pi, pi].
     """
+    if isinstance(theta, float):  # scalar path (see wrap)
+        c, s = math.cos(theta), math.sin(theta)
+        dx, dy = xd - x, yd - y
+        return c * dx + s * dy, -s * dx + c * dy, wrap(float(thd - theta))
     c, s = np.cos(theta), np.sin(theta)
     dx, dy = xd - x, yd - y
     return c * dx + s * dy, -s * dx + c * dy, wrap(thd - theta)

@@ -217,8 +217,9 @@ def closed_loop(s: Setup, t, y) -> tuple[Any, Any, list, dict]:
 
     ``y`` holds the pose in the goal frame and the law's own states. Elementwise in
     numpy, so ``y`` may be one state (shape (n,)) or a batch (shape (n, N)). One state
-    is converted to Python floats first, so that the law runs on the scalar fast paths
-    of :mod:`pputils.limits` and :mod:`pputils.performance` (the result is the same).
+    is converted to Python floats first, so that the coordinates and the law run on the
+    scalar fast paths of :mod:`pputils.kinematics`, :mod:`pputils.limits` and
+    :mod:`pputils.performance` (the result is the same).
     """
     law, p = s.law, s.p
     if np.ndim(y) == 1:
@@ -229,12 +230,12 @@ def closed_loop(s: Setup, t, y) -> tuple[Any, Any, list, dict]:
         scalar = False
     xg, yg, thg = y[0], y[1], y[2]
     if law.family == "polar":
-        r, g, d = _polar_scalar(xg, yg, thg) if scalar else polar(xg, yg, thg)
+        r, g, d = polar(xg, yg, thg)
         v, w = law.control(t, r, g, d, p)
         return v, w, [], {"r": r, "gamma": g, "delta": d}
     if law.family == "tv":
         aux = [y[3 + i] for i in range(refs.n_states(s.reference))]
-        e1, e2, e3 = _tracking_scalar(xg, yg, thg, aux[0]) if scalar else tracking_error(xg, yg, thg, aux[0])
+        e1, e2, e3 = tracking_error(xg, yg, thg, aux[0])
         vd = refs.velocity(s.reference, t, aux, e2, p)
         u1, u2 = law.control(t, e1, e2, e3, vd, p)
         v = vd * (math.cos(e3) if scalar else np.cos(e3)) - u1
@@ -248,28 +249,6 @@ def closed_loop(s: Setup, t, y) -> tuple[Any, Any, list, dict]:
     a = u1 * c + u2 * sn
     w = (u2 * c - u1 * sn) / xi
     return xi, w, [a], {"ex": xg, "ey": yg, "dex": dex, "dey": dey, "xi": xi}
-
-
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap_scalar(a: float) -> float:
-    """:func:`pputils.kinematics.wrap` for one float (Python's % is the floor modulo of np.mod)."""
-    a = (a + math.pi) % _TWO_PI - math.pi
-    return math.pi if a == -math.pi else a
-
-
-def _polar_scalar(x: float, y: float, theta: float) -> tuple[float, float, float]:
-    """:func:`pputils.kinematics.polar` (3.1) for one pose of floats."""
-    gamma = _wrap_scalar(math.atan2(y, x) - theta + math.pi)
-    return math.hypot(x, y), gamma, _wrap_scalar(gamma + theta)
-
-
-def _tracking_scalar(x: float, y: float, theta: float, xd: float) -> tuple[float, float, float]:
-    """:func:`pputils.kinematics.tracking_error` for one pose of floats (y_d = theta_d = 0)."""
-    c, s = math.cos(theta), math.sin(theta)
-    dx, dy = xd - x, 0.0 - y
-    return c * dx + s * dy, -s * dx + c * dy, _wrap_scalar(0.0 - theta)
 
 
 def _rhs(s: Setup) -> Callable:
@@ -301,7 +280,7 @@ def _settled(s: Setup, y, v, w, tol: float) -> float:
     x, yy, th = float(y[0]), float(y[1]), float(y[2])
     err = math.hypot(x, yy)
     if s.law.regulates_heading:
-        return max(err + abs(_wrap_scalar(th)), abs(v) + abs(w)) - tol
+        return max(err + abs(wrap(th)), abs(v) + abs(w)) - tol
     return max(err, abs(v)) - tol
 
 
