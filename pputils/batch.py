@@ -22,10 +22,18 @@ Integrator
     times to the goal agree to a few milliseconds.
 
 Work budget
-    At most ``max_steps`` iterations of the stepping loop (:data:`~pputils.batch.MAX_STEPS`), and a stall
-    check after :data:`STALL_AFTER`; then a :class:`~pputils.SimulationError` names the slowest
-    pose and the likely cause. The horizon, the start distances and the output grid
-    t_final / dt have the limits of :func:`pputils.simulate`.
+    A batch costs time in two ways: a fixed price per iteration of the stepping loop (six
+    right-hand-side calls on small arrays, whatever the number of poses) and a price per
+    *pose-step* (one trial step of one running pose). One budget covers both, for the whole
+    batch: ``max_work`` (:data:`~pputils.batch.MAX_WORK`) pose-steps, where an iteration also
+    counts :data:`LOOP_WORK` pose-steps, so that the run time is bounded whatever the number of
+    poses (~10 s on 2 quiet cores, ~20 s on 2 loaded ones, when spent). ``max_steps`` caps the iterations alone
+    (default :data:`~pputils.batch.MAX_STEPS`, what ``max_work`` allows), and a stall check
+    starts after :data:`STALL_AFTER` iterations. A spent budget ends the batch with a
+    :class:`~pputils.SimulationError` that names the budget, the slowest pose and the likely
+    cause; its ``result`` is the :class:`BatchResult` so far (the poses still running have
+    status ``"budget"``). The horizon, the start distances and the output grid t_final / dt
+    have the limits of :func:`pputils.simulate`.
 
 Per-pose parameters
     A default that depends on the initial pose (``rho0_r = 2 r0`` of (3.16), ``rho0`` of
@@ -59,11 +67,19 @@ H0 = 1e-3
 H_MAX = 0.1
 #: smallest step before a pose whose right-hand side stays non-finite is given up
 H_MIN = 1e-10
-#: the work budget of one batch, in iterations of the stepping loop (each is one trial step of every
-#: running pose). The largest use measured: ~9,000 for 500 poses of (2.19) at the thesis gains
-#: (a 10,000-pose Monte Carlo study of it takes minutes by design). A batch whose slowest pose
-#: would need more than 100 budgets at its pace after STALL_AFTER iterations is stopped early.
-MAX_STEPS = 200_000
+#: what one iteration of the stepping loop costs, in pose-steps: its fixed price (six right-hand-side
+#: calls on small arrays, ~0.6 ms on 2 loaded cores) over the price of one pose-step (~2 us); measured
+#: with 1 and 512 stiff poses of (4.20) (closing note of issue 16)
+LOOP_WORK = 250
+#: work budget of one batch, in pose-steps: trial steps summed over the running poses (a pose that
+#: has stopped costs nothing), plus LOOP_WORK for each iteration of the loop. It bounds the run time
+#: whatever the number of poses: ~20 s on 2 loaded cores, ~10 s on 2 quiet ones. The largest use
+#: measured is the Monte Carlo study's chunk of 1,000 poses of (2.19): 3.5e6 (9,000 iterations over
+#: its four sign groups and 1.3e6 pose-steps, 11 s on 2 loaded cores); the other bounded laws use
+#: at most 2.3e6 (4.17 with heating).
+MAX_WORK = 6_000_000
+#: largest number of iterations of the stepping loop of one batch: what MAX_WORK allows
+MAX_STEPS = MAX_WORK // LOOP_WORK
 #: iterations after which the stall (pace) check of the batch starts
 STALL_AFTER = 1000
 
@@ -82,8 +98,8 @@ _A = (
 _B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
 _E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
 
-#: why a pose stopped (``BatchResult.status``)
-STATUSES = ("t_final", "goal", "singular", "violated", "failed")
+#: why a pose stopped (``BatchResult.status``); "budget": still running when the work budget was spent
+STATUSES = ("t_final", "goal", "singular", "violated", "failed", "budget")
 
 
 @dataclass
@@ -121,9 +137,14 @@ class BatchResult:
     status : ndarray of str, (N,)
         ``"goal"`` (at rest at the goal within ``stop_tol``, as in :func:`~pputils.simulate`),
         ``"singular"`` (polar laws: r < R_MIN), ``"violated"`` (a bound was crossed),
-        ``"failed"`` (non-finite right-hand side outside any bound) or ``"t_final"``.
+        ``"failed"`` (non-finite right-hand side outside any bound), ``"t_final"``, or
+        ``"budget"`` (still running when the work budget was spent: only in the ``result`` of
+        the :class:`~pputils.SimulationError` that reports it).
     n_steps : int
-        Iterations of the vectorized stepping loop (each is one trial step of every running pose).
+        Iterations of the vectorized stepping loop in which some pose accepted its step.
+    n_work : int
+        Work spent, in pose-steps: trial steps summed over the running poses, plus
+        :data:`LOOP_WORK` per iteration (see ``max_work``).
     """
 
     law: str
@@ -137,6 +158,7 @@ class BatchResult:
     t_stop: np.ndarray = field(default_factory=lambda: np.zeros(0))
     status: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype="<U8"))
     n_steps: int = 0
+    n_work: int = 0
 
 
 # ----------------------------------------------------------------------------- set-up
@@ -214,8 +236,14 @@ def _margins(s: Setup, t: float, coords: dict) -> dict:
 # ----------------------------------------------------------------------------- integration
 
 def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: float, atol: float,
-               dt: float, max_steps: int) -> dict:
-    """Integrate one group; every pose has its own time and step, advanced side by side."""
+               dt: float, budget: dict) -> dict:
+    """Integrate one group; every pose has its own time and step, advanced side by side.
+
+    ``budget`` holds the batch's limits and what the groups run so far spent
+    (``max_steps``, ``max_work``, ``loops``, ``work``); this group adds to the counts. When a
+    budget is spent the poses still running are recorded with status "budget" and
+    ``out["exhausted"]`` holds the error message and time of the slowest pose.
+    """
     n, N = s.y0.shape
     names = list(s.law.bounds(0.0, s.p)) if s.law.bounds is not None else []
     events = FAMILIES[s.law.family].events
@@ -223,6 +251,7 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
         "ttg": np.full(N, np.nan), "t_stop": np.full(N, t_final), "status": np.full(N, "t_final", dtype="<U8"),
         "final": s.y0.T.copy(), "margin": {k: np.full(N, np.inf) for k in names},
         "violated": {k: np.zeros(N, dtype=bool) for k in names}, "n_steps": 0, "n_loops": 0,
+        "n_work": 0, "exhausted": None,
     }
     atol_vec = np.full((n, 1), atol)
     atol_vec[:2] = min(atol, 1e-12)  # the position shrinks to ~stop_tol: keep it relatively accurate
@@ -242,14 +271,27 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
     err_grid = err.copy()  # goal error at the last sample of the output grid, and its time
     t_grid = np.zeros(N)
 
+    max_steps, max_work = budget["max_steps"], budget["max_work"]
     while idx.size:
-        if out["n_loops"] >= max_steps:
-            _out_of_budget(s, idx, t, h, t_final, max_steps)
+        loops = budget["loops"] + out["n_loops"]
+        spent = None
+        if loops >= max_steps:
+            spent = "steps"
+        elif budget["work"] + out["n_work"] + idx.size + LOOP_WORK > max_work:
+            spent = "work"
         # pace check, as in simulate(): a twentieth of the budget spent with the slowest running
         # pose at a pace that would need over 100 budgets is a stall
-        if out["n_loops"] > min(STALL_AFTER, max_steps // 20) and out["n_loops"] * t_final > 100.0 * max_steps * t.min():
-            _out_of_budget(s, idx, t, h, t_final, max_steps, stalled=True)
+        elif out["n_loops"] > min(STALL_AFTER, max_steps // 20) and out["n_loops"] * t_final > 100.0 * max_steps * t.min():
+            spent = "stalled"
+        if spent is not None:
+            out["exhausted"] = _out_of_budget(s, idx, t, h, t_final, budget, spent)
+            out["status"][idx] = "budget"
+            out["t_stop"][idx] = t
+            out["final"][idx] = y.T
+            out["ttg"][idx] = np.nan
+            break
         out["n_loops"] += 1
+        out["n_work"] += idx.size + LOOP_WORK
         h = np.minimum(h, t_final - t)
         ks = [k1]
         stage_margin = {}  # smallest margin over the interior stages (finer than the step ends)
@@ -334,23 +376,32 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
     return out
 
 
-def _out_of_budget(s: Setup, idx: np.ndarray, t: np.ndarray, h: np.ndarray, t_final: float, max_steps: int,
-                   stalled: bool = False) -> None:
-    """Raise the :class:`SimulationError` of a batch that spent its work budget."""
+def _out_of_budget(s: Setup, idx: np.ndarray, t: np.ndarray, h: np.ndarray, t_final: float, budget: dict,
+                   spent: str) -> tuple[str, float]:
+    """The message and time of the :class:`SimulationError` of a batch that spent its work budget.
+
+    ``spent`` is "steps" (``max_steps`` iterations), "work" (``max_work`` pose-steps) or
+    "stalled" (the pace check).
+    """
     i = int(np.argmin(t))
     big = max(((k, v) for k, v in s.p.items() if k not in ("sx", "sy") and np.ndim(v) == 0),
               key=lambda kv: abs(kv[1]), default=None)
     largest = f" (largest parameter: {big[0]} = {big[1]:.3g})" if big is not None else ""
-    what = "stalled" if stalled else "spent its work budget"
+    what = {"steps": f"spent its work budget of max_steps = {budget['max_steps']} iterations of the stepping loop",
+            "work": (f"spent its work budget of max_work = {budget['max_work']} pose-steps (trial steps summed "
+                     f"over the running poses, plus {LOOP_WORK} for each iteration of the loop)"),
+            "stalled": (f"stalled (at its pace the slowest pose would need over 100 times the budget of "
+                        f"max_steps = {budget['max_steps']} iterations)")}[spent]
     if float(t[i]) < 0.5 * t_final and float(h[i]) < 1e-4 * t_final:
         cause = (f"its step size fell to {float(h[i]):.3g} s: the closed loop is stiff there, most likely a gain "
                  f"is too large{largest}, or the pose is pressed against a barrier")
+    elif spent == "work":
+        cause = (f"the batch is large for this law and horizon{largest}: split it, shorten t_final, or raise "
+                 "max_work")
     else:
         cause = f"the horizon t_final = {t_final:g} s is long for this law at these settings{largest}"
-    raise SimulationError(
-        f"law {s.law.key}: the batch {what} (max_steps = {max_steps} iterations of the stepping loop) with "
-        f"{idx.size} pose(s) still running; the slowest, q0s[{int(idx[i])}], reached t = {float(t[i]):.6g} s of "
-        f"{t_final:g} s: {cause}", float(t[i]))
+    return (f"law {s.law.key}: the batch {what}, with {idx.size} pose(s) still running; the slowest, "
+            f"q0s[{int(idx[i])}], reached t = {float(t[i]):.6g} s of {t_final:g} s: {cause}", float(t[i]))
 
 
 def _sample(ttg: np.ndarray, where: np.ndarray, t_grid: np.ndarray, err_grid: np.ndarray, mask: np.ndarray,
@@ -383,7 +434,7 @@ def _hermite(y0: np.ndarray, y1: np.ndarray, f0: np.ndarray, f1: np.ndarray, h, 
 def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0), reference: str | None = None, *,
                    dt: float = 0.01, stop_tol: float = 1e-3, tol: float = 0.01, rtol: float = RTOL,
                    atol: float = ATOL, on_violation: str = "return", max_steps: int = MAX_STEPS,
-                   **params) -> BatchResult:
+                   max_work: int = MAX_WORK, **params) -> BatchResult:
     """Simulate ``law`` from each pose of ``q0s`` (shape (N, 3)) and summarize each run.
 
     Parameters
@@ -413,8 +464,15 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
         result reports it), or the batch raises :class:`~pputils.BoundViolation` for the
         earliest crossing, with the :class:`BatchResult` in ``.result``.
     max_steps : int
-        Work budget: iterations of the stepping loop (default :data:`~pputils.batch.MAX_STEPS`) before the
-        batch is given up with a :class:`~pputils.SimulationError` naming the likely cause.
+        Largest number of iterations of the stepping loop, over the whole batch (default
+        :data:`~pputils.batch.MAX_STEPS`), before the batch is given up with a
+        :class:`~pputils.SimulationError` naming the likely cause.
+    max_work : int
+        Work budget in pose-steps: trial steps summed over the running poses plus
+        :data:`LOOP_WORK` per iteration, over the whole batch (default
+        :data:`~pputils.batch.MAX_WORK`, 1.7 times what the Monte Carlo study's chunk of 1,000
+        poses of (2.19) uses). A batch of many thousands of poses may need a larger value, or
+        splitting.
 
     Returns
     -------
@@ -429,7 +487,9 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     BoundViolation
         With ``on_violation="raise"``, for the earliest bound crossing.
     SimulationError
-        The work budget was spent (or the run stalled), with the time the slowest pose reached.
+        A work budget was spent (or the run stalled), with the time the slowest pose reached;
+        its ``result`` is the :class:`BatchResult` so far, where the poses still running (and
+        any not started) have status ``"budget"``.
     """
     law = get_law(law)
     q0s, goal = checks.poses(q0s, "q0s"), checks.pose(goal, "goal")
@@ -439,8 +499,10 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     params = checks.params(params, f"(law {law.key})")
     if on_violation not in ("raise", "return"):
         raise ValueError(f"on_violation must be 'raise' or 'return', got {on_violation!r}")
-    if not (isinstance(max_steps, (int, np.integer)) and not isinstance(max_steps, bool) and max_steps > 0):
-        raise ValueError(f"max_steps = {max_steps!r} must be a positive integer (iterations of the stepping loop)")
+    for value, name, unit in ((max_steps, "max_steps", "iterations of the stepping loop"),
+                              (max_work, "max_work", "pose-steps")):
+        if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value > 0):
+            raise ValueError(f"{name} = {value!r} must be a positive integer ({unit})")
     setups = _prepare_all(law, q0s, goal, reference, t_final, params)
     checks.sample_count(setups[0].t_final, dt, limit=checks.BATCH_MAX_SAMPLES, why="run time")
     t_end = setups[0].t_final
@@ -452,19 +514,28 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     margin = {k: np.full(N, np.inf) for k in names}
     violated = {k: np.zeros(N, dtype=bool) for k in names}
     n_steps = 0
+    budget = {"max_steps": int(max_steps), "max_work": int(max_work), "loops": 0, "work": 0}
+    exhausted = None
     for idx in _groups(setups):
+        if exhausted is not None:  # a group not started: its poses did not move
+            status[idx], t_stop[idx], final[idx] = "budget", 0.0, np.stack([setups[i].y0 for i in idx])
+            continue
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # non-finite stages are handled
-                g = _run_group(_merge([setups[i] for i in idx]), t_end, tol, stop_tol, rtol, atol, dt,
-                               int(max_steps))
+            g = _run_group(_merge([setups[i] for i in idx]), t_end, tol, stop_tol, rtol, atol, dt, budget)
         ttg[idx], t_stop[idx], status[idx], final[idx] = g["ttg"], g["t_stop"], g["status"], g["final"]
         for k in names:
             margin[k][idx], violated[k][idx] = g["margin"][k], g["violated"][k]
         n_steps += g["n_steps"]
+        budget["loops"] += g["n_loops"]
+        budget["work"] += g["n_work"]
+        exhausted = g["exhausted"]
     probe = Setup(law, setups[0].reference, setups[0].p, setups[0].goal, setups[0].q0, final.T, t_end)
     final_error = _goal_error(probe, final.T)
     out = BatchResult(law=law.key, t_end=t_end, reached=final_error < stop_tol, time_to_goal=ttg,
                       min_margin=margin, violated=violated, final_error=final_error, final_state=final,
-                      t_stop=t_stop, status=status, n_steps=n_steps)
+                      t_stop=t_stop, status=status, n_steps=n_steps, n_work=budget["work"])
+    if exhausted is not None:
+        raise SimulationError(exhausted[0], exhausted[1], out)
     if on_violation == "raise" and np.any(status == "violated"):
         bad = np.flatnonzero(status == "violated")
         i = int(bad[np.argmin(t_stop[bad])])

@@ -51,16 +51,26 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from . import checks
 from .kinematics import polar, tracking_error, wrap
 from .batch import _merge
 from .laws import get_law
 from .simulation import Setup, SimulationError, SimulationResult, _sample, closed_loop, prepare
 
 __all__ = ["Robot", "PIONEER_3DX", "IDEAL", "simulate_robot", "simulate_robot_batch", "RobotBatch",
-           "wheel_speeds", "saturate"]
+           "wheel_speeds", "saturate", "run_work", "MAX_WORK", "LOOP_WORK"]
 
 #: default fixed integration step (s)
 DT = 1e-3
+#: what one step of the fixed-step loop costs, in pose-steps: its fixed price (five law calls on small
+#: arrays, ~0.5-0.8 ms on 2 loaded cores) over the price of one pose-step (~1-1.3 us); measured with 1
+#: and 1,000 poses of (3.16) and (4.23) (closing note of issue 16)
+LOOP_WORK = 500
+#: work budget of one robot run or batch: steps x (LOOP_WORK + poses). The step is fixed, so the work
+#: is known before the run and a run over the budget is refused up front. The largest default run
+#: (a chapter-4 law over 60 s at dt = 1 ms, one pose: 3.0e7) fits, and so does a task of the limit
+#: studies (256 poses over 30 s: 2.3e7); spent, it is ~15 s on 2 quiet cores.
+MAX_WORK = 32_000_000
 
 
 @dataclass(frozen=True)
@@ -144,8 +154,7 @@ def check_robot(robot: Robot, dt: float) -> None:
     """``ValueError`` naming the first bad parameter of ``robot`` (or of the step ``dt``)."""
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a pputils.robot.Robot, got {type(robot).__name__}")
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt = {dt!r} must be a positive finite number (s)")
+    checks.positive(dt, "dt")
     _nonneg("wheel_radius", robot.wheel_radius, positive=True)
     _nonneg("track", robot.track, positive=True)
     _nonneg("wheel_speed_max", robot.wheel_speed_max, allow_none=True, positive=True)
@@ -444,30 +453,72 @@ class _Loop:
         return y + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
+def run_work(t_final: float, dt: float, n: int) -> int:
+    """Work of a robot run of ``n`` poses over ``t_final`` s at the step ``dt``, in pose-steps.
+
+    Parameters
+    ----------
+    t_final, dt : float
+        Horizon and fixed step (s).
+    n : int
+        Number of poses run side by side.
+
+    Returns
+    -------
+    int
+        ``steps * (LOOP_WORK + n)`` with ``steps = round(t_final / dt)``: what the budget
+        ``max_work`` of :func:`simulate_robot_batch` is compared with (an upper bound: the
+        loop ends early once every controller has stopped).
+    """
+    steps = t_final / dt
+    if not steps < 2.0 ** 62:  # a step of 1e-300 s: no loop could run it anyway
+        raise ValueError(f"t_final = {t_final:g} s at dt = {dt:g} s is over 2**62 steps")
+    return int(round(steps)) * (LOOP_WORK + int(n))
+
+
+def _check_work(t_final: float, dt: float, n: int, max_work) -> None:
+    """``ValueError`` before the run when its work would be over ``max_work`` (see :data:`MAX_WORK`)."""
+    if not (isinstance(max_work, (int, np.integer)) and not isinstance(max_work, bool) and max_work > 0):
+        raise ValueError(f"max_work = {max_work!r} must be a positive integer (pose-steps)")
+    if not t_final / dt < 2.0 ** 62 or run_work(t_final, dt, n) > max_work:
+        steps = t_final / dt
+        work = steps * (LOOP_WORK + n)
+        fit = max_work // (LOOP_WORK + n)
+        raise ValueError(
+            f"t_final = {t_final:g} s at dt = {dt:g} s is {steps:.6g} steps of {n} pose(s): {work:.3g} pose-steps of work, "
+            f"over the robot model's budget max_work = {max_work} (steps x ({LOOP_WORK} + poses), ~15 s on 2 quiet "
+            f"cores): at most {fit} steps fit, e.g. t_final <= {fit * dt:.4g} s; raise dt, shorten t_final, split "
+            "the batch, or raise max_work")
+
+
 def _check_common(law, goal_tol, r_stop):
     law = get_law(law)
     if law.family == "dfl":
         raise ValueError(f"law {law.key}: the robot model takes the polar (ch. 3) and time-varying (ch. 4) laws; "
                          "the DFL laws (2.17)-(2.19) command an acceleration, not (v, omega)")
-    for name, value in (("goal_tol", goal_tol), ("r_stop", r_stop)):
-        if not (math.isfinite(value) and value >= 0):
-            raise ValueError(f"{name} = {value!r} must be a non-negative finite number")
+    checks.nonnegative(goal_tol, "goal_tol")
+    checks.nonnegative(r_stop, "r_stop")
     return law
 
 
 def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
                          reference: str | None = None, *, dt: float = DT, goal_tol: float = 1e-3,
-                         r_stop: float = 1e-3, **params) -> RobotBatch:
+                         r_stop: float = 1e-3, max_work: int = MAX_WORK, **params) -> RobotBatch:
     """Run ``law`` on ``robot`` from each pose of ``q0s`` (shape (N, 3)); per-run summaries.
 
     The robot's limits may be arrays of shape (N,) (one value per run), so a batch can
-    sweep a limit. Parameters as :func:`simulate_robot`.
+    sweep a limit. Parameters as :func:`simulate_robot`; ``max_work`` is the work budget
+    in pose-steps (:data:`MAX_WORK`, compared with :func:`run_work` before the run).
+
+    Raises
+    ------
+    ValueError
+        A bad robot parameter or argument (named), a pose :func:`pputils.simulate` would
+        reject (``q0s[i] = ...: <reason>``), or a run whose work is over ``max_work``.
     """
     law = _check_common(law, goal_tol, r_stop)
     check_robot(robot, dt)
-    q0s = np.atleast_2d(np.asarray(q0s, dtype=float))
-    if q0s.ndim != 2 or q0s.shape[1] != 3 or q0s.shape[0] == 0:
-        raise ValueError(f"q0s must have shape (N, 3), got {q0s.shape}")
+    q0s = checks.poses(q0s, "q0s")
     setups = []
     for i, q0 in enumerate(q0s):
         try:
@@ -475,6 +526,7 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
         except ValueError as exc:
             raise ValueError(f"q0s[{i}] = {tuple(float(v) for v in q0)}: {exc}") from None
     s = _merge(setups)
+    _check_work(s.t_final, dt, len(setups), max_work)
     loop = _Loop(s, robot, dt, goal_tol, r_stop)
     out, _, _ = loop.run(s.t_final)
     out.extra.update({"dt": dt, "goal_tol": goal_tol, "r_stop": r_stop, "sampled": robot.sampled})
@@ -495,7 +547,8 @@ class _Sol:
 
 def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
                    reference: str | None = None, *, dt: float = DT, out_dt: float = 0.01,
-                   goal_tol: float = 1e-3, r_stop: float = 1e-3, **params) -> SimulationResult:
+                   goal_tol: float = 1e-3, r_stop: float = 1e-3, max_work: int = MAX_WORK,
+                   **params) -> SimulationResult:
     """Simulate ``law`` on ``robot`` from ``q0``: a :class:`~pputils.SimulationResult`.
 
     Parameters
@@ -511,6 +564,9 @@ def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, 
     goal_tol, r_stop : float
         The controller stops once the measured goal error < goal_tol, or (polar laws) the
         measured r < r_stop (see the module docstring).
+    max_work : int
+        Work budget in pose-steps (default :data:`MAX_WORK`): a run whose :func:`run_work`
+        is larger is refused before it starts.
 
     Returns
     -------
@@ -525,17 +581,19 @@ def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, 
     Raises
     ------
     ValueError
-        Bad robot parameter (named), or anything :func:`pputils.simulate` rejects.
+        Bad robot parameter (named), anything :func:`pputils.simulate` rejects, or a run
+        whose work is over ``max_work``.
     """
     law = _check_common(law, goal_tol, r_stop)
     check_robot(robot, dt)
-    ratio = out_dt / dt
-    if not (math.isfinite(out_dt) and out_dt > 0 and abs(ratio - round(ratio)) < 1e-6):
+    ratio = checks.positive(out_dt, "out_dt") / dt
+    if not (ratio < 2.0 ** 62 and abs(ratio - round(ratio)) < 1e-6):
         raise ValueError(f"out_dt = {out_dt!r} must be a positive whole multiple of dt = {dt:g}")
     for name in ("wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy", "noise_theta", "delay"):
         if np.ndim(getattr(robot, name)) > 0:
             raise ValueError(f"robot parameter {name} must be one number for one run (arrays: simulate_robot_batch)")
     s1 = prepare(law, q0, goal, reference, t_final, **params)
+    _check_work(s1.t_final, dt, 1, max_work)
     s = Setup(s1.law, s1.reference, s1.p, s1.goal, s1.q0, s1.y0[:, None], s1.t_final)
     loop = _Loop(s, robot, dt, goal_tol, r_stop, record_every=int(round(ratio)))
     summary, rec, _ = loop.run(s.t_final)

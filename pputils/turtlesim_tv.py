@@ -32,7 +32,8 @@ import numpy as np
 
 from .kinematics import to_goal_frame, tracking_error, wrap
 from .simulation import closed_loop
-from .turtlesim import DT, TurtleSim, UnicycleVelocity, Velocity, command_of
+from . import checks
+from .turtlesim import _US, DT, TurtleSim, UnicycleVelocity, Velocity, _clock, command_of
 
 __all__ = ["ReferenceController", "run_tv", "TVLog", "START", "GOAL", "break_rate"]
 
@@ -164,15 +165,16 @@ def run_tv(law: str, reference: str = "heating", rate: float = 62.5, t_final: fl
     **params
         Law parameters (defaults: the thesis settings of chapter 4).
     """
-    if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
-        raise ValueError(f"rate = {rate!r} must be a positive finite number (Hz)")
+    rate = checks.positive(rate, "rate")
+    t_final = checks.optional_positive(t_final, "t_final")
     ctl = ReferenceController(law, start, goal, reference, goal_tol, integrator, **params)
     if t_final is None:
         t_final = ctl.setup.t_final
+    us = _US
+    # the replica's clock checks: a period that rounds to 0 us, a horizon over MAX_T_FINAL or an
+    # event loop over checks.EVENT_LOOP_MAX steps or ticks is a ValueError here, before any memory
+    sim_period, ctl_period, end = _clock(rate, t_final, dt)
     sim = TurtleSim(start, dt=dt)
-    us = 1_000_000
-    sim_period, ctl_period = int(round(dt * us)), int(round(us / rate))
-    end = int(round(float(t_final) * us))
     n = end // sim_period
     rec = np.zeros((8, n + 1))
     naux = ctl.aux.size

@@ -8,15 +8,14 @@ one line on stderr and never a traceback, and prints strict JSON on success.
 Seeded: ``derandomize=True`` and no example database, so every run draws the same
 examples. Simulations are short (small ``t_final``) to keep the module under a minute.
 
-Cases that need the work budget and the NaN detection of the simulator (issue 16, "No
-run without an end" and "No NaN, ever") are marked with :data:`NEEDS_CORE`: until the
-simulator has ``simulate(..., on_violation=...)`` they are expected failures and are not
-run (they would hang); once it has, they run and must pass.
+The work budgets (``simulate``: ``max_evals``; ``simulate_batch``: ``max_work`` in
+pose-steps; the robot model: ``max_work`` checked up front; the turtlesim replicas: their
+event-loop limits) are tested at their defaults on the worst inputs found, and as a
+property with small budgets: the run time is bounded by the budget, whatever the batch size.
 """
 from __future__ import annotations
 
 import contextlib
-import inspect
 import io
 import json
 import math
@@ -40,12 +39,6 @@ from pputils.laws import custom_law
 Q0 = (-1.0, -1.0, 0.0)
 #: wall-clock limit of one run inside these tests (the issue's limit is 30 s)
 LIMIT_S = 30.0
-
-#: the simulator's work budget and NaN detection (branch `core`) are present
-HAS_CORE = "on_violation" in inspect.signature(simulate).parameters
-NEEDS_CORE = pytest.mark.xfail(not HAS_CORE, run=False, strict=False,
-                               reason="needs the work budget / NaN detection of issue 16 (branch core): "
-                                      "without it this input runs for minutes or returns NaN")
 
 SETTINGS = settings(derandomize=True, database=None, deadline=None, max_examples=40,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -234,8 +227,8 @@ def _law_params(draw, law: str, reference: str | None, wide: bool) -> dict:
 def simulations(draw, wide: bool = False):
     """A law, pose, goal, reference, horizon and parameters. ``wide``: far poses, extreme gains.
 
-    The narrow draw (gains within a factor 2 of the thesis', poses within 3 m) is what runs
-    to its end today; the wide draw needs the simulator's work budget (:data:`NEEDS_CORE`).
+    The narrow draw (gains within a factor 2 of the thesis', poses within 3 m) mostly runs to
+    its end; the wide draw mostly ends in the simulator's work budget or a refused value.
     """
     law = draw(st.sampled_from(LAW_KEYS))
     refs = LAWS[law].references
@@ -275,7 +268,6 @@ def test_simulate_gives_a_finite_result_or_a_documented_error(case):
     _check_simulation(case)
 
 
-@NEEDS_CORE
 @settings(SETTINGS, max_examples=30)
 @given(case=simulations(wide=True))
 def test_simulate_far_poses_and_extreme_gains_end_finite_or_documented(case):
@@ -300,7 +292,6 @@ def test_batch_gives_finite_summaries_or_a_documented_error(case, n):
     _check_batch(case, n)
 
 
-@NEEDS_CORE
 @settings(SETTINGS, max_examples=15)
 @given(case=simulations(wide=True), n=st.integers(1, 4))
 def test_batch_far_poses_and_extreme_gains_end_finite_or_documented(case, n):
@@ -323,9 +314,8 @@ def test_turtlesim_gives_a_finite_log_or_a_documented_error(law, rate, dt, t_fin
         assert np.all(np.isfinite(getattr(out, name)))
 
 
-# ----------------------------------------------------------------------------- runs that need core's work
+# ----------------------------------------------------------------------------- runs that end in a budget
 
-@NEEDS_CORE
 @pytest.mark.parametrize("law,q0,kwargs", [
     ("4.23", Q0, {"t_final": 1e9}),                       # very long horizon
     ("4.2", (1e6, 1e6, 0.0), {}),                         # very far start
@@ -338,11 +328,10 @@ def test_every_run_ends_within_the_limit(law, q0, kwargs):
         _finite_result(out)
 
 
-@NEEDS_CORE
 def test_a_law_that_turns_nan_past_its_bound_never_returns_nan():
     """A custom law whose value is NaN outside its bound: BoundViolation/SimulationError, or a finite result.
 
-    Today this returns status "t_final" with a NaN trajectory (LSODA accepts the NaN step).
+    Before issue 16 this returned status "t_final" with a NaN trajectory (LSODA accepts the NaN step).
     """
     bounds = LAWS["3.9"].bounds
 
@@ -351,6 +340,99 @@ def test_a_law_that_turns_nan_past_its_bound_never_returns_nan():
     out = outcome(lambda: simulate(custom_law(law, bounds=bounds, t_final=5.0), (-1.0, -1.0, 0.3)))
     if not isinstance(out, str):
         _finite_result(out)
+
+
+# ----------------------------------------------------------------------------- work budgets of batches and robots
+
+#: stiff batches: (law, reference, parameters) whose steps collapse without the solver giving up
+STIFF = [("4.20", "heating", {"xd0": 100.0}), ("4.23", "heating", {"k1": 1e4}), ("3.16", None, {"k2": 1e6}),
+         ("4.17", "oscillator", {"k2": 1e5})]
+
+
+def _stiff_poses(n: int) -> np.ndarray:
+    return np.column_stack([np.full(n, -1.0) + np.linspace(0.0, 0.02, n), np.full(n, -1.0), np.zeros(n)])
+
+
+@pytest.mark.parametrize("n", [1, 2000])
+def test_a_large_stiff_batch_ends_in_its_default_budget_within_the_limit(n):
+    """The worst batches found: every pose stiff and still progressing, 1 pose (the loop's fixed
+    price) or 2,000 (the price per pose). Both end with the SimulationError of the default budget
+    (pputils.batch.MAX_WORK) within the limit, keeping the summaries so far."""
+    from pputils.batch import MAX_WORK, BatchResult
+    start = time.perf_counter()
+    with time_limit(), pytest.raises(SimulationError, match=r"work budget of max_work = 6000000 pose-steps") as info:
+        simulate_batch("4.20", _stiff_poses(n), t_final=0.54, reference="heating", xd0=100.0)
+    assert time.perf_counter() - start < LIMIT_S
+    res = info.value.result
+    assert isinstance(res, BatchResult) and res.n_work <= MAX_WORK
+    assert set(res.status) == {"budget"} and np.all(np.isfinite(res.final_state))
+    assert np.all((0 < res.t_stop) & (res.t_stop < 0.54)) and info.value.t == pytest.approx(res.t_stop.min())
+
+
+@settings(SETTINGS, max_examples=12)
+@given(case=st.sampled_from(STIFF), n=st.sampled_from([1, 3, 50, 400, 3000]),
+       max_work=st.integers(20_000, 400_000), t_final=st.floats(0.2, 3.0))
+def test_batch_time_is_bounded_by_its_budget_whatever_its_size(case, n, max_work, t_final):
+    """Any batch size: the work spent stays within ``max_work`` and the time within ~its price.
+
+    The price measured is ~2-3 us a pose-step on 2 loaded cores; the bound allows 12 us plus 1 s
+    for the set-up of up to 3,000 poses.
+    """
+    law, reference, params = case
+    start = time.perf_counter()
+    try:
+        with time_limit():
+            res = simulate_batch(law, _stiff_poses(n), t_final=t_final, reference=reference, max_work=max_work,
+                                 **params)
+    except SimulationError as exc:
+        res = exc.result
+        assert "max_work" in str(exc) or "stalled" in str(exc), str(exc)
+        event("budget spent")
+    else:
+        event("ran")
+    elapsed = time.perf_counter() - start
+    assert res.n_work <= max_work
+    assert elapsed < 1.0 + 12e-6 * max_work, f"{elapsed:.2f} s for a budget of {max_work} pose-steps"
+    live = (res.status != "failed")
+    assert np.all(np.isfinite(res.final_state[live])) and np.all(np.isfinite(res.t_stop))
+
+
+def test_a_robot_run_over_its_budget_is_refused_up_front():
+    from pputils.robot import MAX_WORK, run_work, simulate_robot, simulate_robot_batch
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=r"over the robot model's budget max_work = 32000000 .* t_final <= 63\.87 s"):
+        simulate_robot("4.23", Q0, t_final=3600.0, reference="heating")
+    with pytest.raises(ValueError, match=r"3000 pose\(s\).*split the batch"):
+        simulate_robot_batch("3.16", _stiff_poses(3000), t_final=12.0)
+    with pytest.raises(ValueError, match=r"is inf steps of 1 pose"):
+        simulate_robot("3.9", Q0, t_final=1.0, dt=5e-324, out_dt=5e-324)
+    with pytest.raises(ValueError, match=r"max_work = 0 must be a positive integer"):
+        simulate_robot("3.9", Q0, t_final=1.0, max_work=0)
+    assert time.perf_counter() - start < 2.0  # refused before any step
+    assert run_work(60.0, 1e-3, 1) <= MAX_WORK  # the largest default run fits
+
+
+@SETTINGS
+@given(where=st.sampled_from(["rate", "t_final", "dt", "goal_tol", "k1"]), bad=NOT_NUMBERS)
+def test_turtlesim_tv_refuses_every_non_number_naming_it(where, bad):
+    from pputils.turtlesim_tv import run_tv
+    if bad is None and where == "t_final":  # None means "the default" there
+        return
+    with time_limit(), pytest.raises(ValueError) as info:
+        run_tv("4.20", "heating", **{"t_final": 0.2, where: bad})
+    assert where in str(info.value)
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(rate=3e6), "rounds to 0"),                      # looped for ever before
+    (dict(t_final=1e9), "MAX_T_FINAL"),                   # MemoryError before
+    (dict(t_final=3000.0, rate=1e3), "controller ticks"),  # 3e6 ticks: minutes
+    (dict(dt=1e-7), "rounds to 0"),
+])
+def test_turtlesim_tv_refuses_a_degenerate_event_loop(kwargs, match):
+    from pputils.turtlesim_tv import run_tv
+    with time_limit(5.0), pytest.raises(ValueError, match=match):
+        run_tv("4.20", "heating", **kwargs)
 
 
 # ----------------------------------------------------------------------------- command line
@@ -421,7 +503,6 @@ def test_cli_exits_0_1_or_2_with_one_line_or_strict_json(argv):
     assert_cli_contract(*got)
 
 
-@NEEDS_CORE
 @settings(SETTINGS, max_examples=30)
 @given(argv=cli_argv(st.one_of(NUMBER_WORDS, ANY_FLOAT_WORDS)))
 def test_cli_any_float_exits_0_1_or_2_with_one_line_or_strict_json(argv):

@@ -155,7 +155,13 @@ DATA = os.path.join(os.path.dirname(__file__), "..", "book", "data", "limits.par
 def test_stored_limit_studies_recompute():
     """Recompute part of two stored tasks of the limit studies (scripts/limit_studies.py) and compare.
 
-    Delay scans have no noise, so a task cut to fewer starts and levels gives the same rows.
+    Delay scans have no noise, so the rows are reproducible, with one limit measured here: a run
+    that crossed its bound under the 200 ms delay goes on moving chaotically (the delay destabilizes
+    the loop), and there a last-bit difference of another CPU's numpy SIMD loops grows to O(1)
+    (final errors 0.008 against 2.99, for data made on another machine and recomputed on an AVX2
+    one). Every other row agrees to 1e-9. So a row that did not cross must match to 1e-9, and a
+    row that crossed must match in that it crossed. The tasks are run whole (a cut task changes the
+    array lengths, hence the rounding).
     """
     from pputils import limit_studies as ls
     from pputils import sweep
@@ -166,16 +172,17 @@ def test_stored_limit_studies_recompute():
         spec = next(s for s in meta["studies"] if s["study"] == study)
         assert spec == next(s for s in ls.specs() if s["study"] == study)
         task = sweep.expand(spec)[i]
-        task["q0s"] = task["q0s"][:3]
-        task["robot_combos"] = [c for c in task["robot_combos"] if c[0] in (0.0, 0.05, 0.2)]
         rows = sweep.run_task(task)
         for k in range(len(rows["task"])):
             m = ((cols["study"].astype(str) == study) & (cols["task"] == task["index"])
                  & (cols["start"] == rows["start"][k]) & np.isclose(cols["delay"], rows["delay"][k]))
             assert m.sum() == 1
             j = int(np.flatnonzero(m)[0])
+            assert rows["crossed"][k] == bool(cols["crossed"][j])
+            if rows["crossed"][k]:
+                continue
             for name in ("rel_margin", "peak_demand", "time_to_goal", "final_error"):
                 np.testing.assert_allclose(rows[name][k], float(cols[name][j]), rtol=1e-9, atol=1e-12,
                                            equal_nan=True)
-            assert rows["crossed"][k] == bool(cols["crossed"][j])
+        assert sum(not c for c in rows["crossed"]) >= len(rows["crossed"]) // 2  # most rows are compared
         assert any(rows["crossed"]) or study == "delay-polar"  # the 200 ms delay breaks (4.23)

@@ -146,11 +146,13 @@ def _batch_fallback(law: str, q0s: np.ndarray, reference=None, **params) -> dict
     return res
 
 
-def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: int = 2500, **params) -> dict:
+def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: int = 1000, **params) -> dict:
     """Simulate every pose of ``q0s`` and return the per-pose arrays (fields of ``BatchResult``).
 
     Uses :func:`pputils.batch.simulate_batch` in chunks of ``chunk`` poses (or the slow
-    fallback when that module is missing).
+    fallback when that module is missing). Each pose is integrated with its own step, so the
+    chunk size does not change the numbers; 1,000 poses keep every chunk well inside the batch's
+    default work budget (:data:`pputils.batch.MAX_WORK`).
     """
     try:
         from ..batch import simulate_batch
