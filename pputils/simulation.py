@@ -897,11 +897,16 @@ def _pressed_bound(s: Setup, run: _Run, at: Callable) -> tuple[str, float, float
     return None
 
 
+def _largest(s: Setup) -> str:
+    """`` (largest parameter: k2 = 1e+200)``, for the messages of a stiff run ('' without parameters)."""
+    big = max(((k, v) for k, v in s.p.items() if k not in ("sx", "sy")), key=lambda kv: abs(kv[1]), default=None)
+    return f" (largest parameter: {big[0]} = {big[1]:.3g})" if big is not None else ""
+
+
 def _likely_cause(s: Setup, run: _Run) -> str:
     """A sentence on why a run spent its work budget."""
     h = float(run.ts[-1] - run.ts[-2]) if len(run.ts) > 1 else 0.0
-    big = max(((k, v) for k, v in s.p.items() if k not in ("sx", "sy")), key=lambda kv: abs(kv[1]), default=None)
-    largest = f" (largest parameter: {big[0]} = {big[1]:.3g})" if big is not None else ""
+    largest = _largest(s)
     if run.t_end < 0.5 * s.t_final and h < 1e-4 * s.t_final:
         return (f"the step size fell to {h:.3g} s: the closed loop is stiff, most likely a gain is too large"
                 f"{largest}, or the pose is pressed against a barrier")
@@ -1046,8 +1051,9 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
                    f"{100 * max_evals:.0e} (the budget max_evals is {max_evals}): " + _likely_cause(s, run))
         else:
             if run.failure == "collapse":
-                msg = (f"law {s.law.key}: integration stopped at t = {run.t_fail:.6g} s (the step size collapsed); "
-                       "the state is at a singular point or a barrier")
+                msg = (f"law {s.law.key}: integration stopped at t = {run.t_fail:.6g} s (the step size collapsed): "
+                       "the state is at a singular point or a barrier, or the closed loop is stiff there, most likely "
+                       f"a gain is too large{_largest(s)}")
             else:
                 msg = (f"law {s.law.key}: the state or the input became non-finite between t = {t_ok:.6g} s and "
                        f"{run.t_fail:.6g} s; the last finite state is at t = {t_ok:.6g} s")

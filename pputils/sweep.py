@@ -25,6 +25,11 @@ combinations); a task is one vectorized batch over its robot combinations x star
 task's noise seed is ``seed + task index``, so the rows do not depend on where or in
 which order the tasks ran: a sweep on a cluster equals the same sweep run serially.
 
+Work budget: every task is one robot batch, whose work (steps x (LOOP_WORK + columns), see
+:func:`pputils.robot.run_work`) must fit :data:`pputils.robot.MAX_WORK`; :func:`expand` checks
+every task before any runs and refuses the spec with a ``ValueError`` naming the task and what
+to change (a smaller ``chunk``, fewer starts, a shorter ``t_final`` or a larger ``dt``).
+
 The result is a table, one row per (case, combination, start), with the settings in its
 columns and the per-run summary of :class:`pputils.robot.RobotBatch`; the spec and the
 package versions are stored beside it (Parquet schema metadata under ``pputils_sweep``).
@@ -39,7 +44,9 @@ from dataclasses import fields
 
 import numpy as np
 
-from .robot import PIONEER_3DX, Robot, simulate_robot_batch
+from . import checks
+from .robot import MAX_WORK, PIONEER_3DX, Robot, _check_work, simulate_robot_batch
+from .simulation import prepare
 
 __all__ = ["expand", "run_task", "run_sweep", "write_parquet", "read_parquet", "ROBOT_FIELDS"]
 
@@ -84,13 +91,31 @@ def _check_spec(spec: dict) -> dict:
         if name not in ROBOT_FIELDS:
             raise ValueError(f"robot attribute {name!r} unknown; known: {', '.join(ROBOT_FIELDS)}")
     starts = spec.get("starts", {"n": 16, "seed": 0})
-    if "poses" not in starts and not ("n" in starts and int(starts["n"]) > 0):
-        raise ValueError("starts must be {'n': N, 'seed': S} with N > 0, or {'poses': [[x, y, theta], ...]}")
+    if not isinstance(starts, dict) or ("poses" not in starts and not _count(starts.get("n"))):
+        raise ValueError("starts must be {'n': N, 'seed': S} with N a positive integer, or "
+                         "{'poses': [[x, y, theta], ...]}")
+    if "poses" in starts:
+        checks.poses(starts["poses"], "starts.poses")
+    for name in ("seed", "box"):
+        if name in starts:
+            checks.real(starts[name], f"starts.{name}")
+    chunk = spec.get("chunk", CHUNK)
+    if not _count(chunk):
+        raise ValueError(f"chunk = {chunk!r} must be a positive integer (robot combinations per task)")
+    seed = spec.get("seed", 0)
+    if not (_count(seed) or seed == 0):
+        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
     return {"grid": grid, "starts": starts, "robot": dict(spec.get("robot", {})), "cases": cases,
-            "t_final": spec.get("t_final"), "dt": float(spec.get("dt", 1e-3)),
-            "goal_tol": float(spec.get("goal_tol", 1e-3)), "r_stop": float(spec.get("r_stop", 1e-3)),
-            "seed": int(spec.get("seed", 0)), "study": str(spec.get("study", "")),
-            "chunk": int(spec.get("chunk", CHUNK))}
+            "t_final": checks.optional_positive(spec.get("t_final"), "t_final"),
+            "dt": checks.positive(spec.get("dt", 1e-3), "dt"),
+            "goal_tol": checks.nonnegative(spec.get("goal_tol", 1e-3), "goal_tol"),
+            "r_stop": checks.nonnegative(spec.get("r_stop", 1e-3), "r_stop"),
+            "seed": int(seed), "study": str(spec.get("study", "")), "chunk": int(chunk)}
+
+
+def _count(value) -> bool:
+    """A positive integer (booleans and floats are not)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value > 0
 
 
 def _starts(case: dict, starts: dict) -> np.ndarray:
@@ -114,6 +139,7 @@ def expand(spec: dict) -> list[dict]:
         q0s = _starts(case, s["starts"])
         for lc in law_combos:
             params = {**case.get("params", {}), **dict(zip(law_names, lc))}
+            _check_task_work(case, params, q0s, s, min(s["chunk"], len(robot_combos)), len(tasks))
             for j in range(0, len(robot_combos), s["chunk"]):
                 tasks.append({"index": len(tasks), "case": ci, "law": case["law"], "reference": case.get("reference"),
                               "params": params, "law_grid": dict(zip(law_names, lc)),
@@ -122,6 +148,18 @@ def expand(spec: dict) -> list[dict]:
                               "goal_tol": s["goal_tol"], "r_stop": s["r_stop"], "seed": s["seed"] + len(tasks),
                               "study": s["study"]})
     return tasks
+
+
+def _check_task_work(case: dict, params: dict, q0s: np.ndarray, s: dict, n_combos: int, index: int) -> None:
+    """``ValueError`` naming the task when its robot batch would be over :data:`pputils.robot.MAX_WORK`."""
+    t_final = s["t_final"]
+    if t_final is None:  # the law's own horizon
+        t_final = prepare(case["law"], q0s[0], (0.0, 0.0, 0.0), case.get("reference"), None, **params).t_final
+    try:
+        _check_work(t_final, s["dt"], n_combos * len(q0s), MAX_WORK)
+    except ValueError as exc:
+        raise ValueError(f"sweep task {index} (law {case['law']}, {n_combos} robot combination(s) x {len(q0s)} "
+                         f"start(s)): {exc}; a smaller 'chunk' or fewer starts cut the task") from None
 
 
 def run_task(task: dict) -> dict:
