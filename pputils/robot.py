@@ -67,10 +67,11 @@ DT = 1e-3
 #: and 1,000 poses of (3.16) and (4.23) (closing note of issue 16)
 LOOP_WORK = 500
 #: work budget of one robot run or batch: steps x (LOOP_WORK + poses). The step is fixed, so the work
-#: is known before the run and a run over the budget is refused up front. The largest default run
-#: (a chapter-4 law over 60 s at dt = 1 ms, one pose: 3.0e7) fits, and so does a task of the limit
-#: studies (256 poses over 30 s: 2.3e7); spent, it is ~15 s on 2 quiet cores.
-MAX_WORK = 32_000_000
+#: is known before the run and a run over the budget is refused up front. A task of the limit studies
+#: (256 poses over 30 s: 2.27e7) fits; spent, the budget is ~12 s on 2 quiet cores and 22-28 s on 2
+#: loaded ones. A chapter-4 law over its default 60 s at dt = 1 ms (3.0e7) does not: it needs
+#: t_final <= 47.9 s, or dt = 2 ms.
+MAX_WORK = 24_000_000
 
 
 @dataclass(frozen=True)
@@ -136,45 +137,93 @@ IDEAL = Robot()
 PIONEER_3DX = Robot(wheel_radius=0.0975, track=0.33, wheel_speed_max=1.2, omega_max=math.radians(300.0))
 
 
-def _nonneg(name: str, value, allow_none: bool = False, positive: bool = False) -> None:
-    if value is None and allow_none:
-        return
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"robot parameter {name} must be a number, got {value!r}") from None
+def _nonneg(name: str, value, allow_none: bool = False, positive: bool = False, array: bool = True) -> None:
+    """``ValueError`` unless ``value`` is a real number (or, with ``array``, a 1-d array of them) in range.
+
+    ``allow_none``: None means "off", and so may inf (an infinite limit). Booleans, complex
+    values, strings and nested lists are refused, as in :mod:`pputils.checks`.
+    """
+    if value is None:
+        if allow_none:
+            return
+        raise ValueError(f"robot parameter {name} must be a number, got None")
+    what = "positive" if positive else "non-negative"
+    if checks.is_real(value):
+        arr = np.asarray(float(value))
+    elif array and isinstance(value, (list, tuple, np.ndarray)):
+        try:
+            arr = np.asarray(value)
+        except ValueError:
+            arr = np.asarray(value, dtype=object)
+        if arr.ndim != 1 or arr.size == 0 or arr.dtype.kind not in "iuf":
+            raise ValueError(f"robot parameter {name} must be a {what} number or a 1-d array of them (one per run "
+                             f"of a batch), got {value!r}")
+        arr = arr.astype(float)
+    else:
+        kind = "a number" + (" or a 1-d array of numbers" if array else "")
+        raise ValueError(f"robot parameter {name} must be {kind}, got {value!r} ({type(value).__name__})")
     finite = np.all(~np.isnan(arr)) if allow_none else np.all(np.isfinite(arr))  # a limit may be inf (off)
     ok = finite and (np.all(arr > 0) if positive else np.all(arr >= 0))
     if not ok:
-        raise ValueError(f"robot parameter {name} = {value!r} must be {'positive' if positive else 'non-negative'} "
+        raise ValueError(f"robot parameter {name} = {value!r} must be {what} "
                          f"and {'not NaN' if allow_none else 'finite'}")
 
 
-def check_robot(robot: Robot, dt: float) -> None:
-    """``ValueError`` naming the first bad parameter of ``robot`` (or of the step ``dt``)."""
+#: robot attributes that may be arrays, one value per run of a batch
+VECTOR_ATTRS = ("wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy", "noise_theta", "delay")
+
+
+def check_robot(robot: Robot, dt: float, n: int | None = None) -> None:
+    """``ValueError`` naming the first bad parameter of ``robot`` (or of the step ``dt``).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot to check.
+    dt : float
+        The fixed integration step (s); ``control_period`` and ``delay`` must be whole
+        multiples of it.
+    n : int, optional
+        Number of runs of the batch: an array attribute must have 1 or ``n`` values.
+    """
     if not isinstance(robot, Robot):
         raise ValueError(f"robot must be a pputils.robot.Robot, got {type(robot).__name__}")
-    checks.positive(dt, "dt")
-    _nonneg("wheel_radius", robot.wheel_radius, positive=True)
-    _nonneg("track", robot.track, positive=True)
+    dt = checks.positive(dt, "dt")
+    _nonneg("wheel_radius", robot.wheel_radius, positive=True, array=False)
+    _nonneg("track", robot.track, positive=True, array=False)
     _nonneg("wheel_speed_max", robot.wheel_speed_max, allow_none=True, positive=True)
     _nonneg("omega_max", robot.omega_max, allow_none=True, positive=True)
     _nonneg("accel_max", robot.accel_max, allow_none=True, positive=True)
     for name in ("tau", "noise_xy", "noise_theta", "delay"):
         _nonneg(name, getattr(robot, name))
-    if robot.saturation not in ("clip", "scale"):
+    if n is not None:
+        for name in VECTOR_ATTRS:
+            size = np.size(getattr(robot, name)) if getattr(robot, name) is not None else 1
+            if size not in (1, n):
+                raise ValueError(f"robot parameter {name} has {size} values for a batch of {n} runs: give one "
+                                 f"value, or one per run")
+    if not (isinstance(robot.saturation, str) and robot.saturation in ("clip", "scale")):
         raise ValueError(f"robot parameter saturation must be 'clip' or 'scale', got {robot.saturation!r}")
     if robot.control_period is not None:
-        _nonneg("control_period", robot.control_period, positive=True)
-        m = robot.control_period / dt
-        if abs(m - round(m)) > 1e-6:
+        _nonneg("control_period", robot.control_period, positive=True, array=False)
+        m = float(robot.control_period) / dt
+        if not (m < 2.0 ** 62 and round(m) >= 1 and abs(m - round(m)) <= 1e-6):
             raise ValueError(f"robot parameter control_period = {robot.control_period!r} must be a whole "
-                             f"multiple of the step dt = {dt:g}")
+                             f"multiple (>= 1) of the step dt = {dt:g}")
     d = np.asarray(robot.delay, dtype=float) / dt
+    if not np.all(d < 2.0 ** 62):
+        raise ValueError(f"robot parameter delay = {robot.delay!r} is too long for the step dt = {dt:g}")
     if np.any(np.abs(d - np.round(d)) > 1e-6):
         raise ValueError(f"robot parameter delay = {robot.delay!r} must be a whole multiple of the step dt = {dt:g}")
-    if not isinstance(robot.seed, (int, np.integer)):
-        raise ValueError(f"robot parameter seed must be an integer, got {robot.seed!r}")
+    if not (isinstance(robot.seed, (int, np.integer)) and not isinstance(robot.seed, bool) and robot.seed >= 0):
+        raise ValueError(f"robot parameter seed must be a non-negative integer, got {robot.seed!r}")
+
+
+def _check_horizon(robot: Robot, t_final: float) -> None:
+    """A delay longer than the horizon: the wheels would never get a command (and its buffer may not fit)."""
+    if np.any(np.asarray(robot.delay, dtype=float) > t_final):
+        raise ValueError(f"robot parameter delay = {robot.delay!r} is longer than the horizon t_final = "
+                         f"{t_final:g} s: no command would reach the wheels")
 
 
 # ----------------------------------------------------------------------------- wheels
@@ -486,9 +535,16 @@ def _check_work(t_final: float, dt: float, n: int, max_work) -> None:
         fit = max_work // (LOOP_WORK + n)
         raise ValueError(
             f"t_final = {t_final:g} s at dt = {dt:g} s is {steps:.6g} steps of {n} pose(s): {work:.3g} pose-steps of work, "
-            f"over the robot model's budget max_work = {max_work} (steps x ({LOOP_WORK} + poses), ~15 s on 2 quiet "
+            f"over the robot model's budget max_work = {max_work} (steps x ({LOOP_WORK} + poses), ~12 s on 2 quiet "
             f"cores): at most {fit} steps fit, e.g. t_final <= {fit * dt:.4g} s; raise dt, shorten t_final, split "
             "the batch, or raise max_work")
+
+
+def _run_args(law, goal, t_final, params: dict):
+    """The checks of :func:`pputils.simulate` on the goal, the horizon and the law parameters."""
+    goal = checks.pose(goal, "goal")
+    t_final = checks.optional_positive(t_final, "t_final")
+    return goal, t_final, checks.params(params, f"(law {law.key})")
 
 
 def _check_common(law, goal_tol, r_stop):
@@ -517,8 +573,9 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
         reject (``q0s[i] = ...: <reason>``), or a run whose work is over ``max_work``.
     """
     law = _check_common(law, goal_tol, r_stop)
-    check_robot(robot, dt)
     q0s = checks.poses(q0s, "q0s")
+    check_robot(robot, dt, len(q0s))
+    goal, t_final, params = _run_args(law, goal, t_final, params)
     setups = []
     for i, q0 in enumerate(q0s):
         try:
@@ -526,6 +583,7 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
         except ValueError as exc:
             raise ValueError(f"q0s[{i}] = {tuple(float(v) for v in q0)}: {exc}") from None
     s = _merge(setups)
+    _check_horizon(robot, s.t_final)
     _check_work(s.t_final, dt, len(setups), max_work)
     loop = _Loop(s, robot, dt, goal_tol, r_stop)
     out, _, _ = loop.run(s.t_final)
@@ -587,12 +645,15 @@ def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, 
     law = _check_common(law, goal_tol, r_stop)
     check_robot(robot, dt)
     ratio = checks.positive(out_dt, "out_dt") / dt
-    if not (ratio < 2.0 ** 62 and abs(ratio - round(ratio)) < 1e-6):
-        raise ValueError(f"out_dt = {out_dt!r} must be a positive whole multiple of dt = {dt:g}")
+    if not (ratio < 2.0 ** 62 and round(ratio) >= 1 and abs(ratio - round(ratio)) < 1e-6):
+        raise ValueError(f"out_dt = {out_dt!r} must be a positive whole multiple (>= 1) of dt = {dt:g}")
+    q0 = checks.pose(q0, "q0")
+    goal, t_final, params = _run_args(law, goal, t_final, params)
     for name in ("wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy", "noise_theta", "delay"):
         if np.ndim(getattr(robot, name)) > 0:
             raise ValueError(f"robot parameter {name} must be one number for one run (arrays: simulate_robot_batch)")
     s1 = prepare(law, q0, goal, reference, t_final, **params)
+    _check_horizon(robot, s1.t_final)
     _check_work(s1.t_final, dt, 1, max_work)
     s = Setup(s1.law, s1.reference, s1.p, s1.goal, s1.q0, s1.y0[:, None], s1.t_final)
     loop = _Loop(s, robot, dt, goal_tol, r_stop, record_every=int(round(ratio)))

@@ -159,8 +159,8 @@ class TurtleSim:
 
 
 def _pose(q0, start) -> tuple:
-    """``q0`` when given, else ``start`` (the older keyword for the initial pose)."""
-    return tuple(start if q0 is None else q0)
+    """``q0`` when given, else ``start`` (the older keyword for the initial pose), checked."""
+    return checks.pose(start if q0 is None else q0, "start" if q0 is None else "q0")
 
 
 class UnicycleVelocity:

@@ -30,9 +30,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .kinematics import to_goal_frame, tracking_error, wrap
-from .simulation import closed_loop
 from . import checks
+from .kinematics import to_goal_frame, tracking_error, wrap
+from .laws import get_law
+from .simulation import closed_loop
 from .turtlesim import _US, DT, TurtleSim, UnicycleVelocity, Velocity, _clock, command_of
 
 __all__ = ["ReferenceController", "run_tv", "TVLog", "START", "GOAL", "break_rate"]
@@ -58,10 +59,10 @@ class ReferenceController(UnicycleVelocity):
 
     def __init__(self, law: str, start=START, goal=GOAL, reference: str | None = "heating", goal_tol: float = 1e-3,
                  integrator: str = "rk4", **params):
-        super().__init__(law, start, goal, reference, goal_tol, 0.0, **params)
-        if self.law.family != "tv":
-            raise ValueError(f"law {self.law.key} is not a time-varying (chapter 4) law; "
+        if get_law(law).family != "tv":  # before the parent's checks, which would blame the reference
+            raise ValueError(f"law {get_law(law).key} is not a time-varying (chapter 4) law; "
                              "run it with pputils.turtlesim.run")
+        super().__init__(law, start, goal, reference, goal_tol, 0.0, **params)
         if integrator not in ("rk4", "euler"):
             raise ValueError(f"integrator must be 'rk4' or 'euler', got {integrator!r}")
         self.integrator = integrator
@@ -230,8 +231,20 @@ def break_rate(law: str, reference: str, rates, **kw) -> dict:
     Returns ``{"rates", "rel_margin", "broke", "failed", "break_rate", "holds_above"}``:
     ``break_rate`` is the fastest rate whose run crossed the bound or failed (None if none
     did); ``holds_above`` the slowest rate such that every faster tested rate kept it.
+
+    Parameters
+    ----------
+    law, reference : str
+        A chapter-4 law and its generator.
+    rates : sequence of float
+        1 to :data:`MAX_RATES` controller rates (Hz), each > 0 (each run is bounded by the
+        replica's event-loop limit, so the list bounds the work).
+    **kw
+        Passed to :func:`run_tv`.
     """
-    rates = sorted((float(r) for r in rates), reverse=True)
+    if isinstance(rates, (str, bytes)) or not hasattr(rates, "__len__") or not 0 < len(rates) <= MAX_RATES:
+        raise ValueError(f"rates must be a list of 1 to {MAX_RATES} controller rates (Hz), got {rates!r}")
+    rates = sorted((checks.positive(r, f"rates[{i}]") for i, r in enumerate(rates)), reverse=True)
     out = {"rates": rates, "rel_margin": [], "broke": [], "failed": []}
     for r in rates:
         log = run_tv(law, reference, r, **kw)
@@ -249,6 +262,8 @@ def break_rate(law: str, reference: str, rates, **kw) -> dict:
     return out
 
 
+#: most rates one :func:`break_rate` call runs (twice the study's :data:`RATES`)
+MAX_RATES = 30
 #: controller rates of the study (Hz), from turtlesim's own 62.5 Hz down to 1 Hz
 RATES = (62.5, 50.0, 40.0, 31.25, 25.0, 20.0, 15.0, 12.5, 10.0, 7.5, 5.0, 4.0, 3.0, 2.0, 1.0)
 #: the chapter-4 laws with a bound on e3
@@ -263,6 +278,10 @@ def continuous_gap(law: str, reference: str, rate: float = 62.5, **kw) -> dict:
     (smallest (bound - |e3|)/bound over the run).
     """
     from .simulation import simulate
+    entry = get_law(law)
+    if entry.bounds is None:
+        raise ValueError(f"law {entry.key} has no bound on e3: continuous_gap compares the margins of the "
+                         f"bounded laws ({', '.join(sorted({k for k, _ in BOUNDED}))})")
     log = run_tv(law, reference, rate, **kw)
     q0 = tuple(float(s - g) for s, g in zip(kw.get("start", START), kw.get("goal", GOAL)))
     res = simulate(law, q0, t_final=float(log.t[-1]), reference=reference)

@@ -400,7 +400,7 @@ def test_batch_time_is_bounded_by_its_budget_whatever_its_size(case, n, max_work
 def test_a_robot_run_over_its_budget_is_refused_up_front():
     from pputils.robot import MAX_WORK, run_work, simulate_robot, simulate_robot_batch
     start = time.perf_counter()
-    with pytest.raises(ValueError, match=r"over the robot model's budget max_work = 32000000 .* t_final <= 63\.87 s"):
+    with pytest.raises(ValueError, match=r"over the robot model's budget max_work = 24000000 .* t_final <= 47\.9 s"):
         simulate_robot("4.23", Q0, t_final=3600.0, reference="heating")
     with pytest.raises(ValueError, match=r"3000 pose\(s\).*split the batch"):
         simulate_robot_batch("3.16", _stiff_poses(3000), t_final=12.0)
@@ -409,7 +409,65 @@ def test_a_robot_run_over_its_budget_is_refused_up_front():
     with pytest.raises(ValueError, match=r"max_work = 0 must be a positive integer"):
         simulate_robot("3.9", Q0, t_final=1.0, max_work=0)
     assert time.perf_counter() - start < 2.0  # refused before any step
-    assert run_work(60.0, 1e-3, 1) <= MAX_WORK  # the largest default run fits
+    assert run_work(30.0, 1e-3, 256) <= MAX_WORK  # a task of the limit studies fits
+
+
+def _robot_cases():
+    from pputils.robot import Robot
+    q = (-1.0, -1.0, 0.3)
+    one = [  # (robot, kwargs, the name the message must hold): found by fuzzing, each was another error or silent
+        (Robot(delay=1e9), {"t_final": 1.0}, "delay"),                # MemoryError (a 14 TiB buffer)
+        (Robot(delay=1e300), {"t_final": 1.0}, "delay"),              # "negative dimensions are not allowed"
+        (Robot(control_period=1e-300), {}, "control_period"),         # ZeroDivisionError
+        (Robot(control_period="1"), {}, "control_period"),            # TypeError
+        (Robot(control_period=[0.1, 0.2]), {}, "control_period"),     # TypeError
+        (Robot(control_period=np.complex128(0.01)), {}, "control_period"),
+        (Robot(control_period=True), {}, "control_period"),           # ran with a 1 s period
+        (Robot(track="1"), {}, "track"),                              # TypeError
+        (Robot(tau="1"), {}, "tau"),                                  # UFuncTypeError
+        (Robot(tau=True), {}, "tau"),                                 # ran with tau = 1 s
+        (Robot(omega_max="1"), {}, "omega_max"),                      # ran with 1 rad/s
+        (Robot(omega_max=np.complex128(1.0)), {}, "omega_max"),       # imaginary part dropped
+        (Robot(seed=True), {}, "seed"),
+        (Robot(seed=-1), {}, "seed"),                                 # numpy's unnamed error
+        (Robot(saturation=np.array(["clip"])), {}, "saturation"),     # "truth value of an array is ambiguous"
+        (Robot(), {"t_final": 1j}, "t_final"),                        # TypeError
+        (Robot(), {"t_final": "2"}, "t_final"),                       # ran 2 s
+        (Robot(), {"k1": True}, "k1"),                                # ran with k1 = 1
+        (Robot(), {"out_dt": 1e-10}, "out_dt"),                       # "need at least one array to stack"
+        (Robot(), {"dt": 1e300}, "dt"),
+    ]
+    return [pytest.param(r, kw, name, id=f"{name}-{i}") for i, (r, kw, name) in enumerate(one)]
+
+
+@pytest.mark.parametrize("robot,kwargs,name", _robot_cases())
+def test_the_robot_model_refuses_bad_values_naming_them(robot, kwargs, name):
+    from pputils.robot import simulate_robot
+    with time_limit(5.0), pytest.raises(ValueError) as info:
+        simulate_robot("3.16", (-1.0, -1.0, 0.3), robot, **kwargs)
+    assert name in str(info.value)
+
+
+def test_a_robot_batch_refuses_an_array_of_the_wrong_length():
+    from pputils.robot import Robot, simulate_robot_batch
+    with pytest.raises(ValueError, match=r"noise_xy has 3 values for a batch of 2 runs"):
+        simulate_robot_batch("3.16", [Q0, Q0], Robot(noise_xy=[0.1, 0.2, 0.3]), t_final=0.5)
+
+
+def test_turtlesim_tv_refuses_bad_arguments_of_its_studies():
+    from pputils.turtlesim_tv import MAX_RATES, break_rate, continuous_gap, run_tv
+    with pytest.raises(ValueError, match="law 4.2 has no bound on e3"):    # KeyError 'e3' before
+        continuous_gap("4.2", "heating")
+    with pytest.raises(ValueError, match="start must be 3 finite numbers"):  # TypeError before
+        run_tv("4.20", start=None)
+    with pytest.raises(ValueError, match="law 3.16 is not a time-varying"):  # blamed the reference before
+        run_tv("3.16")
+    for rates in (None, 5, "abc", [], list(range(1, MAX_RATES + 2))):      # TypeError, or minutes of runs
+        with pytest.raises(ValueError, match="rates must be a list"):
+            break_rate("4.20", "heating", rates)
+    for rates, name in (([1j], r"rates\[0\]"), ([10.0, True], r"rates\[1\]"), (["10"], r"rates\[0\]")):
+        with pytest.raises(ValueError, match=name):
+            break_rate("4.20", "heating", rates)
 
 
 @SETTINGS
