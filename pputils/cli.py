@@ -215,7 +215,7 @@ def _params_command(args) -> int:
 # ----------------------------------------------------------------------------- sweep (pputils.sweep, Dask)
 
 def _grid_values(text: str) -> tuple[str, list]:
-    """NAME=V1,V2,... for ``sweep --grid``; ``none`` or ``off`` is a limit switched off."""
+    """NAME=V1,V2,... for ``sweep --grid``; ``none`` or ``off`` switches the effect off (null in a spec)."""
     name, sep, values = text.partition("=")
     if not sep or not name.strip() or not values.strip():
         raise argparse.ArgumentTypeError(f"--grid takes NAME=V1,V2,..., got {text!r}")
@@ -234,7 +234,10 @@ def _add_sweep_parser(sub) -> None:
     sw.add_argument("--robot", dest="robot", action="append", type=_assignment, default=[], metavar="NAME=VALUE",
                     help="fixed robot attribute (pputils.robot.Robot), e.g. control_period=0.01")
     sw.add_argument("--grid", action="append", type=_grid_values, default=[], metavar="NAME=V1,V2",
-                    help="swept robot attribute or law parameter (none = limit off); speed_scale, noise shorthands")
+                    help="swept robot attribute or law parameter; none (or off) switches a robot effect off: no "
+                         "limit for wheel_speed_max, omega_max, accel_max, speed_scale, continuous control for "
+                         "control_period, 0 for delay, tau, noise_xy, noise_theta, noise; speed_scale, noise "
+                         "shorthands")
     sw.add_argument("--starts", type=int, default=16, help="number of seeded random feasible starts (default: 16)")
     sw.add_argument("--seed", type=int, default=0, help="seed of the random starts and of the sensor noise (default: 0)")
     sw.add_argument("--t-final", type=number, metavar="SECONDS", help="simulated time of each run (default: the law's)")
@@ -244,6 +247,9 @@ def _add_sweep_parser(sub) -> None:
     sw.add_argument("--scheduler", metavar="ADDRESS", help="existing Dask scheduler (default: a local cluster)")
     sw.add_argument("--workers", type=int, default=2, help="workers of the local cluster")
     sw.add_argument("--serial", action="store_true", help="no Dask: run in this process")
+    sw.add_argument("--max-work", type=int, default=None, metavar="POSE_STEPS",
+                    help="budget of the whole sweep in pose-steps, checked before it runs (default: "
+                         "pputils.sweep.SWEEP_MAX_WORK = 5.1e8, ~4 min on 2 cores)")
 
 
 def _sweep_spec(args) -> dict:
@@ -266,7 +272,8 @@ def _sweep_main(args) -> int:
     from . import sweep  # Dask and pyarrow only when needed
     try:
         spec = _sweep_spec(args)
-        table, meta = sweep.run_sweep(spec, scheduler=args.scheduler, workers=args.workers, serial=args.serial)
+        table, meta = sweep.run_sweep(spec, scheduler=args.scheduler, workers=args.workers, serial=args.serial,
+                                      max_work=args.max_work)
         sweep.write_parquet(table, meta, args.out)
     except (ValueError, OSError, json.JSONDecodeError) as exc:
         return _fail(f"error: {exc}", 2)

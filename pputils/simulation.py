@@ -228,22 +228,9 @@ def prepare(law: "str | Law", q0, goal=(0.0, 0.0, 0.0), reference: str | None = 
     Setup
         The law, resolved parameters ``p`` and the initial state in the goal frame.
     """
-    law = get_law(law)
+    law, reference, defaults = _resolve_arguments(law, reference, params)
     q0 = _floats("q0", q0, 3)
     goal = _floats("goal", goal, 3)
-    if law.references != ("none",):  # a law with a reference generator (chapter 4)
-        reference = law.references[0] if reference is None else reference
-        if reference not in refs.REFERENCES:
-            raise ValueError(f"reference must be 'heating' (4.4) or 'oscillator' (4.8)-(4.9), got {reference!r}")
-    elif reference not in (None, "none"):
-        raise ValueError(f"law {law.key} takes no reference generator (only the chapter-4 laws do), got {reference!r}")
-    else:
-        reference = None
-    defaults = law.defaults[reference or "none"]
-    unknown = sorted(set(params) - set(defaults))
-    if unknown:
-        raise ValueError(f"unknown parameter(s) {', '.join(unknown)} for law {law.key}"
-                         f"{' with ' + reference if reference else ''}; known: {', '.join(defaults)}")
     c0 = _context(q0, goal)
     if c0["r"] == 0 and (law.family == "polar" or (law.family == "dfl" and "xi0" not in params)):
         why = ("the polar coordinates (3.1) are undefined there" if law.family == "polar"
@@ -291,6 +278,46 @@ def prepare(law: "str | Law", q0, goal=(0.0, 0.0, 0.0), reference: str | None = 
     except ValueError as exc:
         raise ValueError(str(exc) + _from_start_note(defaults, params, p, q0, str(exc), bounds=True)) from None
     return setup
+
+
+def _resolve_arguments(law: "str | Law", reference: str | None, params) -> tuple:
+    """The checks of :func:`prepare` that do not depend on the pose: (law, reference, defaults).
+
+    Parameters
+    ----------
+    law : str or Law
+        A key of :data:`pputils.LAWS` or a :class:`~pputils.laws.Law`.
+    reference : str or None
+        Generator of a chapter-4 law (None: the law's first; refused for the other laws).
+    params : mapping
+        Law parameters by name (only their names are checked here).
+
+    Returns
+    -------
+    tuple
+        The :class:`~pputils.laws.Law`, the reference (None for a law without one) and the
+        law's defaults for that reference.
+
+    Raises
+    ------
+    ValueError
+        For an unknown law key, a reference the law does not take, or an unknown parameter name.
+    """
+    law = get_law(law)
+    if law.references != ("none",):  # a law with a reference generator (chapter 4)
+        reference = law.references[0] if reference is None else reference
+        if not isinstance(reference, str) or reference not in refs.REFERENCES:
+            raise ValueError(f"reference must be 'heating' (4.4) or 'oscillator' (4.8)-(4.9), got {reference!r}")
+    elif reference is not None and not (isinstance(reference, str) and reference == "none"):
+        raise ValueError(f"law {law.key} takes no reference generator (only the chapter-4 laws do), got {reference!r}")
+    else:
+        reference = None
+    defaults = law.defaults[reference or "none"]
+    unknown = sorted(set(params) - set(defaults), key=str)
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {', '.join(map(str, unknown))} for law {law.key}"
+                         f"{' with ' + reference if reference else ''}; known: {', '.join(defaults)}")
+    return law, reference, defaults
 
 
 def _from_start_note(defaults: dict, given: dict, p: dict, q0, message: str, bounds: bool = False) -> str:

@@ -16,9 +16,22 @@ A *spec* is a plain dict (JSON on the command line)::
 runs every combination of the grid for every case and every start. ``starts`` is either
 ``{"n", "seed", "box"}`` (seeded feasible poses of
 :func:`pputils.verification.montecarlo.sample_poses`, drawn per case) or
-``{"poses": [[x, y, theta], ...]}``. ``robot`` holds fixed robot attributes; ``null`` means
-off. A robot value ``"speed_scale"`` in the grid scales both Pioneer 3-DX speed limits
-(1.2 m/s rim speed and 300 deg/s) by the given factor (null = no limit).
+``{"poses": [[x, y, theta], ...]}``. ``robot`` holds fixed robot attributes, each a single
+number or ``null`` (``saturation``: ``"clip"`` or ``"scale"``). A robot value ``"speed_scale"``
+in the grid scales both Pioneer 3-DX speed limits (1.2 m/s rim speed and 300 deg/s) by the
+given factor (null = no limit).
+
+``null`` (``none`` on the command line) switches a robot effect off, in the grid and in
+``robot``: no limit for ``wheel_speed_max``, ``omega_max``, ``accel_max`` and ``speed_scale``
+(their columns hold NaN), continuous control for ``control_period``, and 0 for ``delay``,
+``tau``, ``noise_xy``, ``noise_theta`` and ``noise`` (no delay, no lag, no noise: the value
+is replaced by 0 before the runs, and the column holds 0). The other robot attributes and
+the law parameters must be numbers.
+
+Every part of the spec is checked by :func:`expand` before anything runs (``ValueError``
+naming the entry): each case is ``{"law": key, "reference": name (optional), "params":
+{name: number} (optional)}`` with a known law key, a reference that law takes and parameter
+names the law knows; grid entries are non-empty lists of numbers (or null as above).
 
 The work is cut into tasks, one per (case, law-parameter combination, chunk of robot
 combinations); a task is one vectorized batch over its robot combinations x starts. Each
@@ -29,6 +42,9 @@ Work budget: every task is one robot batch, whose work (steps x (LOOP_WORK + col
 :func:`pputils.robot.run_work`) must fit :data:`pputils.robot.MAX_WORK`; :func:`expand` checks
 every task before any runs and refuses the spec with a ``ValueError`` naming the task and what
 to change (a smaller ``chunk``, fewer starts, a shorter ``t_final`` or a larger ``dt``).
+The whole sweep has a budget too: the sum of the tasks' work must fit ``max_work`` (a spec key
+or an argument of :func:`run_sweep`, default :data:`SWEEP_MAX_WORK`), also checked up front,
+before the random starts are drawn.
 
 The result is a table, one row per (case, combination, start), with the settings in its
 columns and the per-run summary of :class:`pputils.robot.RobotBatch`; the spec and the
@@ -45,10 +61,10 @@ from dataclasses import fields
 import numpy as np
 
 from . import checks
-from .robot import MAX_WORK, PIONEER_3DX, Robot, _check_work, simulate_robot_batch
-from .simulation import prepare
+from .robot import MAX_WORK, PIONEER_3DX, Robot, _check_work, run_work, simulate_robot_batch
+from .simulation import _resolve_arguments
 
-__all__ = ["expand", "run_task", "run_sweep", "write_parquet", "read_parquet", "ROBOT_FIELDS"]
+__all__ = ["expand", "run_task", "run_sweep", "write_parquet", "read_parquet", "ROBOT_FIELDS", "SWEEP_MAX_WORK"]
 
 ROBOT_FIELDS = tuple(f.name for f in fields(Robot))
 #: robot attributes that may vary across the columns of one batch
@@ -57,6 +73,17 @@ VECTOR_FIELDS = ("wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy",
 SHORTHANDS = ("speed_scale", "noise")
 #: robot combinations per task (one batch)
 CHUNK = 8
+#: robot attributes (and shorthands) for which null means 0: no delay, no lag, no noise
+ZERO_WHEN_OFF = ("delay", "tau", "noise_xy", "noise_theta", "noise")
+#: robot attributes (and shorthands) for which null means "no limit" / continuous control
+NONE_ALLOWED = ("wheel_speed_max", "omega_max", "accel_max", "speed_scale", "control_period")
+#: default total work of one sweep, in pose-steps: the sum over its tasks of
+#: :func:`pputils.robot.run_work` (t_final, dt, robot combinations x starts). The specs of
+#: :func:`pputils.limit_studies.specs` need (measured) 4.3e7 (each one-limit scan of the polar
+#: laws), 8.3e7 (those of the chapter-4 laws), 1.74e8 (map-polar), 2.70e8 (design-polar),
+#: 2.08e8 (design-tv) and 3.36e8 (map-tv, the largest); the default is ~1.5 times that. At
+#: ~15 s per 3.2e7 pose-steps on 2 quiet cores, a sweep at the budget runs ~4 min serially.
+SWEEP_MAX_WORK = 510_000_000
 
 
 def _robot_values(name: str, value) -> dict:
@@ -70,47 +97,141 @@ def _robot_values(name: str, value) -> dict:
     return {name: value}
 
 
-def _check_spec(spec: dict) -> dict:
+def _check_spec(spec: dict, max_work=None) -> dict:
     if not isinstance(spec, dict):
-        raise ValueError("a sweep spec must be a dict")
-    known = {"cases", "grid", "starts", "robot", "t_final", "dt", "goal_tol", "r_stop", "seed", "study", "chunk"}
-    unknown = sorted(set(spec) - known)
+        raise ValueError(f"a sweep spec must be a dict, got a {type(spec).__name__}")
+    known = {"cases", "grid", "starts", "robot", "t_final", "dt", "goal_tol", "r_stop", "seed", "study", "chunk",
+             "max_work"}
+    unknown = sorted(set(map(str, spec)) - known)
     if unknown:
         raise ValueError(f"unknown sweep spec key(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
     cases = spec.get("cases")
     if not cases or not isinstance(cases, list):
         raise ValueError("sweep spec needs 'cases': a non-empty list of {law, reference, params}")
-    for c in cases:
-        if "law" not in c:
-            raise ValueError(f"sweep case {c!r} has no 'law'")
+    cases = [_check_case(c, i) for i, c in enumerate(cases)]
     grid = spec.get("grid", {})
-    for name, values in grid.items():
-        if not isinstance(values, list) or not values:
-            raise ValueError(f"grid values of {name} must be a non-empty list")
-    for name in spec.get("robot", {}):
-        if name not in ROBOT_FIELDS:
-            raise ValueError(f"robot attribute {name!r} unknown; known: {', '.join(ROBOT_FIELDS)}")
+    if grid is None:
+        grid = {}
+    if not isinstance(grid, dict):
+        raise ValueError(f"grid must be a dict of name -> list of values, got {grid!r}")
+    grid = {name: _check_grid_values(name, values) for name, values in grid.items()}
+    robot = spec.get("robot", {})
+    if robot is None:
+        robot = {}
+    if not isinstance(robot, dict):
+        raise ValueError(f"robot must be a dict of robot attribute -> value, got {robot!r}")
+    robot = {name: _check_robot_value(name, value) for name, value in robot.items()}
     starts = spec.get("starts", {"n": 16, "seed": 0})
     if not isinstance(starts, dict) or ("poses" not in starts and not _count(starts.get("n"))):
         raise ValueError("starts must be {'n': N, 'seed': S} with N a positive integer, or "
                          "{'poses': [[x, y, theta], ...]}")
     if "poses" in starts:
         checks.poses(starts["poses"], "starts.poses")
-    for name in ("seed", "box"):
-        if name in starts:
-            checks.real(starts[name], f"starts.{name}")
+    extra = sorted(set(map(str, starts)) - {"n", "seed", "box", "poses"})
+    if extra:
+        raise ValueError(f"unknown key(s) {', '.join(extra)} in starts; known: n, seed, box, poses")
+    if "seed" in starts and not (_count(starts["seed"]) or _is_zero(starts["seed"])):
+        raise ValueError(f"starts.seed = {starts['seed']!r} must be a non-negative integer")
+    if "box" in starts:
+        checks.positive(starts["box"], "starts.box")
     chunk = spec.get("chunk", CHUNK)
     if not _count(chunk):
         raise ValueError(f"chunk = {chunk!r} must be a positive integer (robot combinations per task)")
     seed = spec.get("seed", 0)
-    if not (_count(seed) or seed == 0):
+    if not (_count(seed) or _is_zero(seed)):
         raise ValueError(f"seed = {seed!r} must be a non-negative integer")
-    return {"grid": grid, "starts": starts, "robot": dict(spec.get("robot", {})), "cases": cases,
+    if max_work is None:
+        max_work = spec.get("max_work", SWEEP_MAX_WORK)
+    if not _count(max_work):
+        raise ValueError(f"max_work = {max_work!r} must be a positive integer (total pose-steps of the sweep)")
+    study = spec.get("study", "")
+    if not isinstance(study, str):
+        raise ValueError(f"study = {study!r} must be a string (the name stored in every row)")
+    return {"grid": grid, "starts": starts, "robot": robot, "cases": cases,
             "t_final": checks.optional_positive(spec.get("t_final"), "t_final"),
             "dt": checks.positive(spec.get("dt", 1e-3), "dt"),
             "goal_tol": checks.nonnegative(spec.get("goal_tol", 1e-3), "goal_tol"),
             "r_stop": checks.nonnegative(spec.get("r_stop", 1e-3), "r_stop"),
-            "seed": int(seed), "study": str(spec.get("study", "")), "chunk": int(chunk)}
+            "seed": int(seed), "study": study, "chunk": int(chunk), "max_work": int(max_work)}
+
+
+def _check_case(case, index: int) -> dict:
+    """A case as {law, reference?, params?}, or ``ValueError`` naming what is wrong with it."""
+    where = f"sweep case {index}"
+    if not isinstance(case, dict):
+        raise ValueError(f"{where} = {case!r} must be a dict {{'law': key, 'reference': name, 'params': {{...}}}}")
+    if "law" not in case:
+        raise ValueError(f"{where} {case!r} has no 'law'")
+    extra = sorted(set(map(str, case)) - {"law", "reference", "params"})
+    if extra:
+        raise ValueError(f"{where} has unknown key(s) {', '.join(extra)}; known: law, reference, params")
+    try:
+        law = checks.law_key(case["law"])
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+    reference = case.get("reference")
+    if reference is not None and not isinstance(reference, str):
+        raise ValueError(f"{where}: reference = {reference!r} must be a string ('heating', 'oscillator') or absent")
+    params = case.get("params", {})
+    if params is None:
+        params = {}
+    if not isinstance(params, dict):
+        raise ValueError(f"{where}: params = {params!r} must be a dict of parameter name -> number")
+    try:
+        L, _, _ = _resolve_arguments(law, reference, params)
+        checks.params(params, f"(law {L.key})")
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+    out = dict(case)
+    if "params" in case:
+        out["params"] = params
+    return out
+
+
+def _check_grid_values(name, values) -> list:
+    """The values of one grid entry (null -> 0 for the effects of ZERO_WHEN_OFF), or ``ValueError`` naming it."""
+    if not isinstance(name, str):
+        raise ValueError(f"grid names must be strings, got {name!r}")
+    if not isinstance(values, list) or not values:
+        raise ValueError(f"grid values of {name} must be a non-empty list, got {values!r}")
+    return [_check_setting(f"grid {name}", name, v) for v in values]
+
+
+def _check_robot_value(name, value):
+    if name not in ROBOT_FIELDS:
+        raise ValueError(f"robot attribute {name!r} unknown; known: {', '.join(ROBOT_FIELDS)}")
+    if name == "saturation":
+        if value not in ("clip", "scale"):
+            raise ValueError(f"robot saturation = {value!r} must be 'clip' or 'scale'")
+        return value
+    if name == "seed":
+        raise ValueError("robot attribute seed is set per task (the spec's 'seed' + task index): use the spec's 'seed'")
+    return _check_setting(f"robot {name}", name, value)
+
+
+def _check_setting(where: str, name: str, value):
+    """One robot or law-parameter value: a finite real number, or null where it means "off"."""
+    if value is None:
+        if name in ZERO_WHEN_OFF:
+            return 0.0
+        if name in NONE_ALLOWED:
+            return None
+        kind = "robot attribute" if name in ROBOT_FIELDS else "law parameter"
+        raise ValueError(f"{where}: null is not allowed for the {kind} {name} (null switches off only "
+                         f"{', '.join(NONE_ALLOWED + ZERO_WHEN_OFF)})")
+    if name == "saturation" and where.startswith("grid"):
+        if value not in ("clip", "scale"):
+            raise ValueError(f"{where}: {value!r} must be 'clip' or 'scale'")
+        return value
+    if not checks.is_real(value):
+        raise ValueError(f"{where}: {value!r} must be a single finite real number{' or null' * (name in NONE_ALLOWED + ZERO_WHEN_OFF)}"
+                         f" (got a {type(value).__name__})")
+    checks.real(value, where)
+    return value
+
+
+def _is_zero(value) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value == 0
 
 
 def _count(value) -> bool:
@@ -122,18 +243,46 @@ def _starts(case: dict, starts: dict) -> np.ndarray:
     if "poses" in starts:
         return np.asarray(starts["poses"], dtype=float).reshape(-1, 3)
     from .verification.montecarlo import sample_poses
-    q, _ = sample_poses(case["law"], int(starts["n"]), int(starts.get("seed", 0)), reference=case.get("reference"),
-                        box=float(starts.get("box", 2.0)), **case.get("params", {}))
+    q, _ = sample_poses(case["law"], starts["n"], starts.get("seed", 0), reference=case.get("reference"),
+                        box=starts.get("box", 2.0), **case.get("params", {}))
     return q
 
 
-def expand(spec: dict) -> list[dict]:
-    """The tasks of a sweep (plain dicts, picklable), in a fixed order."""
-    s = _check_spec(spec)
+def expand(spec: dict, max_work: int | None = None) -> list[dict]:
+    """The tasks of a sweep (plain dicts, picklable), in a fixed order.
+
+    Parameters
+    ----------
+    spec : dict
+        The sweep (see the module docstring).
+    max_work : int, optional
+        Budget of the whole sweep in pose-steps (default: the spec's ``max_work``, else
+        :data:`SWEEP_MAX_WORK`).
+
+    Returns
+    -------
+    list of dict
+        One task per (case, law-parameter combination, chunk of robot combinations).
+
+    Raises
+    ------
+    ValueError
+        For a bad spec (the entry is named), a task over :data:`pputils.robot.MAX_WORK`, a
+        sweep over ``max_work`` (both checked before any start is drawn), or random starts
+        the sampler cannot find (:func:`pputils.verification.montecarlo.sample_poses`).
+    """
+    s = _check_spec(spec, max_work)
     robot_names = [n for n in s["grid"] if n in ROBOT_FIELDS or n in SHORTHANDS]
     law_names = [n for n in s["grid"] if n not in robot_names]
     robot_combos = list(itertools.product(*[s["grid"][n] for n in robot_names])) or [()]
     law_combos = list(itertools.product(*[s["grid"][n] for n in law_names])) or [()]
+    n_starts = len(s["starts"]["poses"]) if "poses" in s["starts"] else int(s["starts"]["n"])
+    for ci, case in enumerate(s["cases"]):  # law-parameter names of the grid, before any work
+        try:
+            _resolve_arguments(case["law"], case.get("reference"), dict(zip(law_names, law_combos[0])))
+        except ValueError as exc:
+            raise ValueError(f"sweep grid, case {ci}: {exc}") from None
+    _check_sweep_work(s, len(robot_combos), len(law_combos), n_starts)
     tasks = []
     for ci, case in enumerate(s["cases"]):
         q0s = _starts(case, s["starts"])
@@ -150,11 +299,35 @@ def expand(spec: dict) -> list[dict]:
     return tasks
 
 
+def _t_final(case: dict, s: dict) -> float:
+    """The horizon of a case's runs: the spec's, else the law's own (for its reference)."""
+    if s["t_final"] is not None:
+        return s["t_final"]
+    law, reference, _ = _resolve_arguments(case["law"], case.get("reference"), {})
+    return float(law.t_final[reference or "none"])
+
+
+def _check_sweep_work(s: dict, n_robot: int, n_law: int, n_starts: int) -> None:
+    """``ValueError`` stating the total and the limit when the sweep's work is over ``max_work``."""
+    chunk = s["chunk"]
+    total = 0
+    for case in s["cases"]:
+        t_final = _t_final(case, s)
+        if not t_final / s["dt"] < 2.0 ** 62:
+            raise ValueError(f"t_final = {t_final:g} s at dt = {s['dt']:g} s is too many steps for a sweep")
+        per_law = sum(run_work(t_final, s["dt"], min(chunk, n_robot - j) * n_starts) for j in range(0, n_robot, chunk))
+        total += n_law * per_law
+    if total > s["max_work"]:
+        raise ValueError(
+            f"the sweep is {total:.3g} pose-steps of work ({len(s['cases'])} case(s) x {n_law} law-parameter "
+            f"combination(s) x {n_robot} robot combination(s) x {n_starts} start(s)), over its budget max_work = "
+            f"{s['max_work']:.3g} (default SWEEP_MAX_WORK = {SWEEP_MAX_WORK:.3g}, ~4 min on 2 cores): fewer grid "
+            "values or starts, a shorter t_final or a larger dt cut it, or raise max_work (--max-work)")
+
+
 def _check_task_work(case: dict, params: dict, q0s: np.ndarray, s: dict, n_combos: int, index: int) -> None:
     """``ValueError`` naming the task when its robot batch would be over :data:`pputils.robot.MAX_WORK`."""
-    t_final = s["t_final"]
-    if t_final is None:  # the law's own horizon
-        t_final = prepare(case["law"], q0s[0], (0.0, 0.0, 0.0), case.get("reference"), None, **params).t_final
+    t_final = _t_final(case, s)
     try:
         _check_work(t_final, s["dt"], n_combos * len(q0s), MAX_WORK)
     except ValueError as exc:
@@ -254,7 +427,7 @@ def _map(fn, items: list, scheduler: str | None, workers: int | None, serial: bo
 
 
 def run_sweep(spec: dict, scheduler: str | None = None, workers: int | None = None, serial: bool = False,
-              threads_per_worker: int = 1, processes: bool = True) -> tuple[dict, dict]:
+              threads_per_worker: int = 1, processes: bool = True, max_work: int | None = None) -> tuple[dict, dict]:
     """Run a sweep; returns (table as a dict of columns, metadata).
 
     Parameters
@@ -270,8 +443,24 @@ def run_sweep(spec: dict, scheduler: str | None = None, workers: int | None = No
         Run the tasks one after the other in this process (no Dask).
     threads_per_worker, processes : optional
         Of the local cluster (``processes=False``: threads in this process, for tests).
+    max_work : int, optional
+        Budget of the whole sweep in pose-steps (sum of :func:`pputils.robot.run_work` over
+        the tasks); default the spec's ``max_work``, else :data:`SWEEP_MAX_WORK`. A sweep over
+        it is refused before anything runs.
+
+    Returns
+    -------
+    table : dict
+        Column name -> list of values, one row per (case, combination, start).
+    meta : dict
+        The spec, task and row counts, where it ran, the wall time and the package versions.
+
+    Raises
+    ------
+    ValueError
+        For a bad spec or a sweep over its budget (see :func:`expand`).
     """
-    tasks = expand(spec)
+    tasks = expand(spec, max_work)
     t0 = time.perf_counter()
     parts, where = _map(run_task, tasks, scheduler, workers, serial, threads_per_worker, processes)
     wall = time.perf_counter() - t0
@@ -334,8 +523,9 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, *, chunk:
     its own step, so a pose's result does not depend on the chunk it is in; the tests check
     the equality). Returns the certification dict plus ``"dask"``: mode, workers, wall time.
     """
-    from .laws import get_law
-    from .verification.montecarlo import _r, sample_poses, statistics
+    from .verification.montecarlo import _check_arguments, _count, _r, sample_poses, statistics
+    L, ref, _ = _check_arguments(law, reference, params, bounded=True)
+    chunk = _count(chunk, "chunk", "poses per Dask task")
     q0s, acc = sample_poses(law, n, seed, reference, **params)
     items = [(law, q0s[i:i + chunk].tolist(), reference, params) for i in range(0, len(q0s), chunk)]
     t0 = time.perf_counter()
@@ -345,7 +535,7 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, *, chunk:
            "final_error": cat([p["final_error"] for p in parts]), "status": cat([p["status"] for p in parts]),
            "min_margin": {k: cat([p["min_margin"][k] for p in parts]) for k in parts[0]["min_margin"]},
            "violated": {k: cat([p["violated"][k] for p in parts]) for k in parts[0]["violated"]}}
-    bins = np.linspace(0.0, get_law(law).t_final[reference or "none"], 31)
+    bins = np.linspace(0.0, L.t_final[ref or "none"], 31)
     out = statistics(res, q0s, bins)
     out.update({"law": law, "reference": reference, "seed": seed, "acceptance": _r(acc)})
     out["dask"] = {**where, "wall_s": round(time.perf_counter() - t0, 3), "chunks": len(items)}

@@ -567,3 +567,148 @@ def test_public_errors_are_documented():
     """The errors the contract allows are the ones pputils exports."""
     assert issubclass(pputils.BoundViolation, pputils.SimulationError)
     assert issubclass(pputils.SimulationError, RuntimeError)
+
+
+# ----------------------------------------------------------------------------- Monte Carlo and sweeps (fuzzing pass)
+
+_MC_BAD = [  # (args, kwargs, message): each hung, or raised an undocumented error, before
+    (("nope", 4, 0), {}, "unknown law key 'nope'"),
+    ((4.20, 4, 0), {}, "must be a string"),
+    (("3.16", 4, 0), {"bogus": 1}, "unknown parameter.*bogus"),
+    (("3.16", 4, 0, "heating"), {}, "takes no reference"),
+    (("4.20", 4, 0, "bogus"), {}, "reference must be"),
+    (("3.16", 4, 0), {"k1": "a"}, "parameter k1"),
+    (("3.16", 4, 0), {"k1": True}, "parameter k1"),
+    (("3.16", 10**9, 0), {}, r"n = 1000000000 is over the limit of 100,000"),
+    (("3.16", 0, 0), {}, "n = 0 must be a positive integer"),
+    (("3.16", -1, 0), {}, "n = -1 must be a positive integer"),
+    (("3.16", "a", 0), {}, "n = 'a' must be a positive integer"),
+    (("3.16", None, 0), {}, "n = None must be a positive integer"),
+    (("3.16", 1.5, 0), {}, "n = 1.5 must be a positive integer"),
+    (("3.16", True, 0), {}, "n = True must be a positive integer"),
+    (("3.16", 4, "x"), {}, "seed = 'x' must be a non-negative integer"),
+    (("3.16", 4, 1.5), {}, "seed = 1.5 must be a non-negative integer"),
+    (("3.16", 4, -1), {}, "seed = -1 must be a non-negative integer"),
+    (("3.16", 4, None), {}, "seed = None must be a non-negative integer"),
+    (("4.2", 4, 0), {}, "law 4.2 guarantees no performance bound"),
+    (("3.16", 4, 0), {"rho0_g": 1e-6, "rho_inf_g": 1e-7}, r"10,400 draws tried .* 0 feasible accepted"),
+    (("4.20", 4, 0), {"rho_bar": 1e-9}, r"draws tried .* 0 feasible accepted .* no feasible start"),
+]
+
+
+@pytest.mark.parametrize("args,kwargs,match", _MC_BAD)
+@pytest.mark.parametrize("where", ["montecarlo", "sweep"])
+def test_certify_refuses_bad_arguments_naming_them(where, args, kwargs, match):
+    from pputils import sweep
+    from pputils.verification import montecarlo as mc
+    fn = mc.certify if where == "montecarlo" else (lambda *a, **k: sweep.certify(*a, serial=True, **k))
+    with time_limit(), pytest.raises(ValueError, match=match):
+        fn(*args, **kwargs)
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(box=0), "box = 0.0 must be a positive"),
+    (dict(box=math.inf), "box = inf must be finite"),
+    (dict(box=1e-3), "r_min = 0.05 must be smaller than box"),
+    (dict(r_min=1e9), "r_min = 1e.09 must be smaller than box"),
+    (dict(r_min=-1), "r_min = -1.0 must be a finite number >= 0"),
+])
+def test_sample_poses_refuses_an_empty_box_within_its_budget(kwargs, match):
+    from pputils.verification import montecarlo as mc
+    with time_limit(), pytest.raises(ValueError, match=match):
+        mc.sample_poses("3.16", 4, 0, **kwargs)
+
+
+def test_sample_poses_draws_the_same_poses_and_counts_its_budget():
+    """The budget does not change the draws: the first poses of seed 0 are today's."""
+    from pputils.verification import montecarlo as mc
+    q, acc = mc.sample_poses("3.16", 5, 0)
+    rng = np.random.default_rng(0)
+    cand = np.column_stack([rng.uniform(-2, 2, 64), rng.uniform(-2, 2, 64), rng.uniform(-np.pi, np.pi, 64)])
+    kept = [c for c in cand if math.hypot(c[0], c[1]) >= 0.05 and mc._feasible("3.16", c, None, {})][:5]
+    np.testing.assert_array_equal(q, np.array(kept))
+    assert mc.draw_budget(1) == 10_100 and mc.draw_budget(10**5) == mc.MAX_DRAWS == 200_000
+    with time_limit(), pytest.raises(ValueError, match="chunk = 0 must be a positive integer"):
+        mc.run_batch("3.16", q, chunk=0)
+
+
+@pytest.mark.parametrize("chunk", [1.5, "a", 0, -1, None, True])
+def test_sweep_certify_refuses_a_bad_chunk(chunk):
+    from pputils import sweep
+    with time_limit(), pytest.raises(ValueError, match="chunk = .* must be a positive integer"):
+        sweep.certify("3.16", 4, 0, chunk=chunk, serial=True)
+
+
+_BASE = {"cases": [{"law": "3.9"}], "starts": {"n": 2}, "t_final": 0.2}
+_SPEC_BAD = [
+    ({"cases": [{"law": "nope"}], "starts": {"n": 1}}, "case 0: unknown law key 'nope'"),
+    ({"cases": [{"law": 4.2}]}, "case 0: a law key must be a string"),
+    ({"cases": [{"law": "3.16"}], "starts": {"n": 2, "box": 0}}, "starts.box = 0.0 must be a positive"),
+    ({"cases": [{"law": "3.16"}], "starts": {"n": 2, "box": 1e-3}}, "r_min = 0.05 must be smaller than box"),
+    ({"cases": [{"law": "3.16", "params": {"rho0_g": 1e-6, "rho_inf_g": 1e-7}}], "starts": {"n": 2}},
+     "draws tried"),
+    ({"cases": [1]}, "case 0 = 1 must be a dict"),
+    ({"cases": [None]}, "case 0 = None must be a dict"),
+    ({**_BASE, "grid": [1]}, "grid must be a dict"),
+    ({"cases": [{"law": "3.9", "params": [1]}]}, "params = \\[1\\] must be a dict"),
+    ({"cases": [{"law": "3.9", "params": {"k1": "a"}}]}, "parameter k1 = 'a'"),
+    ({"cases": [{"law": "3.9", "params": {"bogus": 1}}]}, "unknown parameter.*bogus"),
+    ({"cases": [{"law": "3.9", "reference": "heating"}]}, "takes no reference"),
+    ({"cases": [{"law": "4.20", "reference": 3}]}, "reference = 3 must be a string"),
+    ({**_BASE, "grid": {"speed_scale": ["a"]}}, "grid speed_scale: 'a' must be a single finite real number"),
+    ({**_BASE, "grid": {"delay": ["a"]}}, "grid delay: 'a' must be a single finite real number"),
+    ({**_BASE, "grid": {"k1": [None]}}, "null is not allowed for the law parameter k1"),
+    ({**_BASE, "grid": {"bogus": [1.0]}}, "unknown parameter.*bogus"),
+    ({**_BASE, "robot": {"wheel_speed_max": [1, 2]}}, "robot wheel_speed_max: \\[1, 2\\] must be a single"),
+    ({**_BASE, "robot": {"saturation": 1}}, "saturation = 1 must be 'clip' or 'scale'"),
+    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000_000}}, r"the sweep is 1\.2e\+12 pose-steps .* max_work"),
+    ({**_BASE, "max_work": 10}, r"the sweep is 1e\+05 pose-steps of work .* max_work = 10 "),
+    ({**_BASE, "max_work": 0}, "max_work = 0 must be a positive integer"),
+    ({**_BASE, "starts": {"n": 2, "seed": -1}}, "starts.seed = -1 must be a non-negative integer"),
+]
+
+
+@pytest.mark.parametrize("spec,match", _SPEC_BAD)
+def test_sweep_refuses_a_bad_spec_naming_the_entry(spec, match):
+    from pputils import sweep
+    with time_limit(), pytest.raises(ValueError, match=match):
+        sweep.run_sweep(spec, serial=True)
+
+
+def test_sweep_null_switches_an_effect_off():
+    """null (none) is 0 for delay, tau and noise, no limit for the speed limits; grid None and params None are empty."""
+    from pputils import sweep
+    with time_limit():
+        table, _ = sweep.run_sweep({**_BASE, "grid": {"delay": [None, 0.01], "speed_scale": [None]},
+                                    "robot": {"tau": None}}, serial=True)
+        assert table["delay"] == [0.0, 0.0, 0.01, 0.01] and all(math.isnan(v) for v in table["speed_scale"])
+        assert len(sweep.expand({**_BASE, "grid": None, "cases": [{"law": "3.9", "params": None}]})) == 1
+
+
+def test_sweep_default_budget_holds_every_limit_study():
+    """SWEEP_MAX_WORK accepts the stored limit studies (their specs are unchanged) with room to spare."""
+    from pputils import limit_studies, sweep
+    for spec in limit_studies.specs():
+        s = sweep._check_spec(spec)
+        grid = s["grid"]
+        robot = [n for n in grid if n in sweep.ROBOT_FIELDS or n in sweep.SHORTHANDS]
+        n_robot = math.prod(len(grid[n]) for n in robot)
+        n_law = math.prod(len(grid[n]) for n in grid if n not in robot)
+        sweep._check_sweep_work(s, n_robot, n_law, spec["starts"]["n"])  # within the default
+        with pytest.raises(ValueError, match="over its budget"):
+            sweep._check_sweep_work({**s, "max_work": 4 * 10**7}, n_robot, n_law, spec["starts"]["n"])
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--law", "nope", "--starts", "1"], "unknown law key 'nope'"),
+    (["--law", "3.16", "--set", "bogus=1"], "unknown parameter(s) bogus"),
+    (["--law", "3.16", "--reference", "heating"], "takes no reference"),
+    (["--law", "3.16", "--starts", "100000000"], "over its budget"),
+    (["--law", "3.9", "--starts", "2", "--t-final", "0.2", "--max-work", "10"], "max_work = 10"),
+    (["--law", "3.9", "--starts", "2", "--t-final", "0.2", "--max-work", "0"], "max_work = 0 must be"),
+    (["--law", "3.9", "--grid", "delay=a"], "not a number"),
+])
+def test_cli_sweep_refuses_bad_input_in_one_line(argv, needle, tmp_path):
+    rc, out, err = run_cli(["sweep", *argv, "--out", str(tmp_path / "o.parquet"), "--serial"])
+    assert_cli_contract(rc, out, err)
+    assert rc == 2 and needle in err, (rc, err)

@@ -9,6 +9,16 @@ Sampling
     DFL laws of section 2.3 so are poses that have the goal almost abeam (|xi(0)| < 0.05 r(0)),
     where the map back to omega divides by xi(0) ~ 0.
 
+    The law key, the reference and the parameter names and values are checked once, before
+    any draw (``ValueError`` naming the bad one), so that a rejection always means "this
+    pose is infeasible". The sampler draws at most :func:`draw_budget` poses
+    (``min(MAX_DRAWS, MIN_DRAWS + DRAWS_PER_POSE * n)``: 200,000 draws are ~10-20 s of
+    :func:`~pputils.simulation.prepare` on 2 loaded cores); when it has not found ``n``
+    feasible poses by then it raises a ``ValueError`` stating the draws tried, the poses
+    accepted and why the others were refused (bounds too tight for the box, ``r_min`` too
+    large, parameters that leave no feasible start). At most :data:`MAX_POSES` poses are
+    sampled per call. These budgets do not change the draws: the same seed gives the same poses.
+
 Gains
     :func:`sample_gains` draws the parameters the thesis leaves free inside the ranges it
     states (gains > 0, k3 >= 1 for (3.5), 0 < M <= 1, rho0 > rho_inf > 0, l > 0,
@@ -26,10 +36,12 @@ from typing import Callable, Mapping
 
 import numpy as np
 
+from .. import checks
 from ..laws import LAWS, bounded_cases, get_law, polar_laws
-from ..simulation import BoundViolation, SimulationError, prepare, simulate
+from ..simulation import BoundViolation, SimulationError, _resolve_arguments, prepare, simulate
 
-__all__ = ["BOUNDED", "POLAR", "GAIN_RANGES", "sample_poses", "sample_gains", "run_batch", "statistics",
+__all__ = ["BOUNDED", "POLAR", "GAIN_RANGES", "MAX_POSES", "MAX_DRAWS", "MIN_DRAWS", "DRAWS_PER_POSE",
+           "draw_budget", "sample_poses", "sample_gains", "run_batch", "statistics",
            "certify", "gain_study", "time_to_goal_map"]
 
 #: (law, reference) pairs whose law guarantees a bound, as certified on the Monte Carlo page
@@ -50,14 +62,77 @@ QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
 
 # ----------------------------------------------------------------------------- sampling
 
-def _feasible(law: str, q0, reference, params) -> bool:
+#: largest number of poses one call of :func:`sample_poses` (hence :func:`certify`, a sweep's
+#: random starts) may ask for: 10 times the stored certification (10,000 poses per law); at the
+#: lowest stored acceptance (0.25) the draw budget holds 50,000 poses
+MAX_POSES = 100_000
+#: most draws :func:`sample_poses` spends on one call, whatever ``n``: one draw is one
+#: :func:`~pputils.simulation.prepare`, 50-100 us measured on 2 loaded cores, so 200,000 draws
+#: end within ~20 s
+MAX_DRAWS = 200_000
+#: draws granted to any call (enough for acceptances down to ~1e-3 at small n)
+MIN_DRAWS = 10_000
+#: further draws granted per requested pose
+DRAWS_PER_POSE = 100
+
+
+def draw_budget(n: int) -> int:
+    """Most poses :func:`sample_poses` draws to find ``n`` feasible ones.
+
+    Parameters
+    ----------
+    n : int
+        Number of feasible poses asked for.
+
+    Returns
+    -------
+    int
+        ``min(MAX_DRAWS, MIN_DRAWS + DRAWS_PER_POSE * n)``.
+
+    Examples
+    --------
+    >>> draw_budget(4), draw_budget(10_000)
+    (10400, 200000)
+    """
+    return min(MAX_DRAWS, MIN_DRAWS + DRAWS_PER_POSE * int(n))
+
+
+def _count(value, name: str, what: str, *, zero: bool = False, cap: int | None = None) -> int:
+    """``value`` as an int, or ``ValueError`` naming ``name`` unless it is a positive (or, with
+    ``zero``, non-negative) integer, at most ``cap``; booleans and floats are not counts."""
+    kind = "non-negative" if zero else "positive"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} = {value!r} must be a {kind} integer ({what}), got a {type(value).__name__}")
+    if not (value >= 0 if zero else value > 0):
+        raise ValueError(f"{name} = {value!r} must be a {kind} integer ({what})")
+    if cap is not None and value > cap:
+        raise ValueError(f"{name} = {value!r} is over the limit of {cap:,} ({what})")
+    return int(value)
+
+
+def _check_arguments(law, reference, params: dict, *, bounded: bool = False) -> tuple:
+    """The law, its reference and the parameters checked once, before any draw: (Law, reference, params)."""
+    L, reference, _ = _resolve_arguments(law, reference, params)
+    params = checks.params(params, f"(law {L.key})")
+    if bounded and L.bounds is None:
+        raise ValueError(f"law {L.key} guarantees no performance bound, so there is no bound to certify; "
+                         f"the bounded laws: {', '.join(sorted({k for k, _ in BOUNDED}))}")
+    return L, reference, params
+
+
+def _rejection(law: str, q0, reference, params) -> str | None:
+    """Why ``q0`` is not a feasible start (the message of :func:`prepare`, or the DFL abeam rule), or None."""
     try:
         s = prepare(law, q0, reference=reference, **params)
-    except ValueError:
-        return False
-    if "xi0" in s.p:  # DFL laws: the map back to omega divides by xi(0)
-        return abs(s.p["xi0"]) >= 0.05 * math.hypot(s.y0[0], s.y0[1])
-    return True
+    except ValueError as exc:  # the arguments were checked before: the pose is infeasible
+        return str(exc)
+    if "xi0" in s.p and abs(s.p["xi0"]) < 0.05 * math.hypot(s.y0[0], s.y0[1]):
+        return "DFL start with the goal almost abeam (|xi(0)| < 0.05 r(0))"
+    return None
+
+
+def _feasible(law: str, q0, reference, params) -> bool:
+    return _rejection(law, q0, reference, params) is None
 
 
 def sample_poses(law: str, n: int, seed: int, reference: str | None = None, box: float = 2.0,
@@ -68,12 +143,16 @@ def sample_poses(law: str, n: int, seed: int, reference: str | None = None, box:
     ----------
     law : str
         Law key.
-    n, seed : int
-        Number of poses and seed of ``numpy.random.default_rng``.
+    n : int
+        Number of poses, 1 to :data:`MAX_POSES`.
+    seed : int
+        Seed of ``numpy.random.default_rng``, >= 0.
     reference : str, optional
         Reference generator of a chapter-4 law.
-    box, r_min : float
-        Positions uniform in [-box, box]^2 with distance to the goal >= r_min.
+    box : float
+        Positions uniform in [-box, box]^2 (m, > 0).
+    r_min : float
+        Smallest distance to the goal of a kept pose (m, 0 <= r_min < box).
     **params
         Law parameters (they can change the feasible set, e.g. rho_bar of (4.20)).
 
@@ -82,19 +161,60 @@ def sample_poses(law: str, n: int, seed: int, reference: str | None = None, box:
     q0s : ndarray, (n, 3)
     acceptance : float
         Fraction of the drawn poses that were feasible.
+
+    Raises
+    ------
+    ValueError
+        For a bad argument (named), or when :func:`draw_budget` ``(n)`` draws did not give
+        ``n`` feasible poses (the message gives the draws, the accepted poses and the reasons).
     """
+    law_obj, reference, params = _check_arguments(law, reference, params)
+    n = _count(n, "n", "number of poses", cap=MAX_POSES)
+    seed = _count(seed, "seed", "seed of the random poses", zero=True)
+    box = checks.positive(box, "box")
+    r_min = checks.nonnegative(r_min, "r_min")
+    if not r_min < box:
+        raise ValueError(f"r_min = {r_min:g} must be smaller than box = {box:g}: every draw would be refused")
+    budget = draw_budget(n)
     rng = np.random.default_rng(seed)
     out, drawn = [], 0
+    near, refused, example = 0, 0, None
     while len(out) < n:
+        if drawn >= budget:
+            raise ValueError(_budget_message(law_obj.key, reference, n, drawn, len(out), near, refused, example,
+                                             box, r_min))
         m = max(64, 2 * (n - len(out)))
         cand = np.column_stack([rng.uniform(-box, box, m), rng.uniform(-box, box, m), rng.uniform(-np.pi, np.pi, m)])
         for q in cand:
+            if drawn >= budget:
+                break
             drawn += 1
-            if math.hypot(q[0], q[1]) >= r_min and _feasible(law, q, reference, params):
+            if math.hypot(q[0], q[1]) < r_min:
+                near += 1
+                continue
+            why = _rejection(law, q, reference, params)
+            if why is None:
                 out.append(q)
                 if len(out) == n:
                     break
+            else:
+                refused += 1
+                example = example or why
     return np.array(out), n / drawn
+
+
+def _budget_message(law: str, reference, n: int, drawn: int, accepted: int, near: int, refused: int,
+                    example: str | None, box: float, r_min: float) -> str:
+    case = law + (f" with {reference}" if reference else "")
+    msg = (f"sample_poses: {drawn:,} draws tried (the budget for n = {n:,}: min({MAX_DRAWS:,}, {MIN_DRAWS:,} + "
+           f"{DRAWS_PER_POSE} n)), {accepted:,} feasible accepted for law {case}; {near:,} were closer than "
+           f"r_min = {r_min:g} to the goal and {refused:,} infeasible")
+    if near >= refused:
+        cause = f"r_min = {r_min:g} is too large for box = {box:g}"
+    else:
+        cause = (f"the bounds (or these parameters) leave (almost) no feasible start in the box [-{box:g}, {box:g}]^2; "
+                 f"e.g. {example}")
+    return f"{msg}. Likely cause: {cause}. Ask for fewer poses, or loosen the bounds"
 
 
 def sample_gains(law: str, reference: str | None, n: int, seed: int) -> list[dict]:
@@ -103,6 +223,15 @@ def sample_gains(law: str, reference: str | None, n: int, seed: int) -> list[dic
     For the oscillator (4.8), ``kd_frac`` is turned into kd = kd_frac * 2 sqrt(kn2), which keeps
     the condition kd < 2 sqrt(kn2) that :mod:`pputils.references` checks.
     """
+    try:
+        known = (law, reference) in GAIN_RANGES
+    except TypeError:  # an unhashable key
+        known = False
+    if not known:
+        raise ValueError(f"no gain ranges for law {law!r} with reference {reference!r}; known: "
+                         f"{', '.join(f'{k}/{r}' if r else k for k, r in GAIN_RANGES)}")
+    n = _count(n, "n", "parameter draws", cap=MAX_POSES)
+    seed = _count(seed, "seed", "seed of the draws", zero=True)
     rng = np.random.default_rng(seed)
     ranges = GAIN_RANGES[(law, reference)]
     out = []
@@ -154,6 +283,7 @@ def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: in
     chunk size does not change the numbers; 1,000 poses keep every chunk well inside the batch's
     default work budget (:data:`pputils.batch.MAX_WORK`).
     """
+    chunk = _count(chunk, "chunk", "poses per batch")
     try:
         from ..batch import simulate_batch
     except ImportError:  # pragma: no cover - only before pputils.batch exists
@@ -223,11 +353,39 @@ def statistics(res: dict, q0s: np.ndarray, bins: np.ndarray | None = None) -> di
 
 
 def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None, **params) -> dict:
-    """Seeded poses, batch simulation and :func:`statistics` for one law (default parameters)."""
+    """Seeded poses, batch simulation and :func:`statistics` for one bounded law.
+
+    Parameters
+    ----------
+    law : str
+        Key of a law that guarantees a bound (:data:`BOUNDED`).
+    n : int
+        Number of poses, 1 to :data:`MAX_POSES`.
+    seed : int
+        Seed of the poses, >= 0.
+    reference : str, optional
+        Reference generator of a chapter-4 law (default heating).
+    bins : array_like, optional
+        Edges of the time-to-goal histogram (default 30 bins over the law's horizon).
+    **params
+        Law parameters (default: the law's).
+
+    Returns
+    -------
+    dict
+        :func:`statistics` plus ``law``, ``reference``, ``seed`` and ``acceptance``.
+
+    Raises
+    ------
+    ValueError
+        For a bad argument (named), a law without a bound, or no feasible poses within
+        the sampler's draw budget (see :func:`sample_poses`).
+    """
+    L, ref, _ = _check_arguments(law, reference, params, bounded=True)
     q0s, acc = sample_poses(law, n, seed, reference, **params)
     res = run_batch(law, q0s, reference, **params)
     if bins is None:
-        bins = np.linspace(0.0, get_law(law).t_final[reference or "none"], 31)
+        bins = np.linspace(0.0, L.t_final[ref or "none"], 31)
     out = statistics(res, q0s, bins)
     out.update({"law": law, "reference": reference, "seed": seed, "acceptance": _r(acc)})
     return out
@@ -239,6 +397,9 @@ def gain_study(law: str, reference: str | None, n_draws: int, poses_per_draw: in
     Returns :func:`statistics` over all draws together, plus the parameters of a
     violating draw (if any).
     """
+    _check_arguments(law, reference, {})
+    n_draws = _count(n_draws, "n_draws", "parameter draws")
+    poses_per_draw = _count(poses_per_draw, "poses_per_draw", "poses per parameter draw", cap=MAX_POSES)
     parts, poses, bad = [], [], None
     for j, p in enumerate(sample_gains(law, reference, n_draws, seed)):
         q0s, _ = sample_poses(law, poses_per_draw, seed + 1 + j, reference, **p)
@@ -265,6 +426,9 @@ def time_to_goal_map(law: str, n_grid: int = 25, headings=(0.0, 0.5 * np.pi, np.
     Grid points that are infeasible for the law (or at the goal) get ``None``; so do
     points that never come within 0.01 of the goal in the law's default horizon.
     """
+    _check_arguments(law, None, params)
+    n_grid = _count(n_grid, "n_grid", "grid points per side", cap=1000)
+    box = checks.positive(box, "box")
     xs = np.linspace(-box, box, n_grid)
     maps = {}
     for th in headings:
