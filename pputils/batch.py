@@ -67,18 +67,18 @@ H0 = 1e-3
 H_MAX = 0.1
 #: smallest step before a pose whose right-hand side stays non-finite is given up
 H_MIN = 1e-10
-#: what one iteration of the stepping loop costs, in pose-steps: its fixed price (six right-hand-side
+#: the price of one iteration of the stepping loop, in pose-steps, i.e. its fixed price (six right-hand-side
 #: calls on small arrays, ~0.6 ms on 2 loaded cores) over the price of one pose-step (~2 us); measured
 #: with 1 and 512 stiff poses of (4.20) (closing note of issue 16)
 LOOP_WORK = 250
-#: work budget of one batch, in pose-steps: trial steps summed over the running poses (a pose that
+#: work budget of one batch in pose-steps, i.e. trial steps summed over the running poses (a pose that
 #: has stopped costs nothing), plus LOOP_WORK for each iteration of the loop. It bounds the run time
 #: whatever the number of poses: ~20 s on 2 loaded cores, ~10 s on 2 quiet ones. The largest use
 #: measured is the Monte Carlo study's chunk of 1,000 poses of (2.19): 3.5e6 (9,000 iterations over
 #: its four sign groups and 1.3e6 pose-steps, 11 s on 2 loaded cores); the other bounded laws use
 #: at most 2.3e6 (4.17 with heating).
 MAX_WORK = 6_000_000
-#: largest number of iterations of the stepping loop of one batch: what MAX_WORK allows
+#: largest number of iterations of the stepping loop of one batch (what MAX_WORK allows)
 MAX_STEPS = MAX_WORK // LOOP_WORK
 #: iterations after which the stall (pace) check of the batch starts
 STALL_AFTER = 1000

@@ -62,11 +62,11 @@ __all__ = ["Robot", "PIONEER_3DX", "IDEAL", "simulate_robot", "simulate_robot_ba
 
 #: default fixed integration step (s)
 DT = 1e-3
-#: what one step of the fixed-step loop costs, in pose-steps: its fixed price (five law calls on small
+#: the price of one step of the fixed-step loop in pose-steps, i.e. its fixed price (five law calls on small
 #: arrays, ~0.5-0.8 ms on 2 loaded cores) over the price of one pose-step (~1-1.3 us); measured with 1
 #: and 1,000 poses of (3.16) and (4.23) (closing note of issue 16)
 LOOP_WORK = 500
-#: work budget of one robot run or batch: steps x (LOOP_WORK + poses). The step is fixed, so the work
+#: work budget of one robot run or batch, steps x (LOOP_WORK + poses). The step is fixed, so the work
 #: is known before the run and a run over the budget is refused up front. A task of the limit studies
 #: (256 poses over 30 s: 2.27e7) fits; spent, the budget is ~12 s on 2 quiet cores and 22-28 s on 2
 #: loaded ones. A chapter-4 law over its default 60 s at dt = 1 ms (3.0e7) does not: it needs

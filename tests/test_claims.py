@@ -248,3 +248,14 @@ def test_table_is_text_and_html():
     assert repr(t) == str(t)
     html = t._repr_html_()
     assert "<th>a</th>" in html and "<td>x&lt;y</td>" in html
+
+
+def test_round_off_is_printed_the_same_on_every_machine():
+    """Numbers below ROUND_OFF (whose digits depend on the CPU) print as bounds, not as digits."""
+    from pputils.claims.ledger import ROUND_OFF, _fmt
+    from pputils.verification.symbolic import _num
+    assert ROUND_OFF == 1e-12
+    for v in (0.0, 2.2e-16, 4.45e-15, 9.9e-13):
+        assert _fmt(v) == "< 1e-12" and _num(v, ".2g") == "< 1e-12"
+    assert _fmt(-3e-16) == "> -1e-12" and _num(-3e-16, ".3g") == "> -1e-12"
+    assert _fmt(2e-12) == "2e-12" and _num(-0.0237, ".3g") == "-0.0237"

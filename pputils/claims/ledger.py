@@ -75,6 +75,11 @@ class Verdict:
         return "; ".join(f"{k} = {_fmt(v)}" for k, v in self.numbers.items())
 
 
+#: below this, a measured number is round-off (its digits depend on the CPU's floating-point
+#: paths): it is printed as "< 1e-12", so that the saved outputs are the same on every machine
+ROUND_OFF = 1e-12
+
+
 def _fmt(v) -> str:
     if v is None:
         return "none"
@@ -86,8 +91,8 @@ def _fmt(v) -> str:
         v = float(v)
         if math.isinf(v):
             return "inf"
-        if v == 0:
-            return "0"
+        if abs(v) < ROUND_OFF:  # 0 included: an exact 0 on one CPU is 1e-16 on another
+            return f"> -{ROUND_OFF:.0e}" if v < 0 else f"< {ROUND_OFF:.0e}"
         return f"{v:.3g}"
     return str(v)
 
@@ -964,6 +969,8 @@ def _c_4_vdot():
             inc = m.total_increase(_tv(law, ref).V)
             if inc >= worst:
                 worst, name = inc, f"{law} {ref}"
+    if worst < ROUND_OFF:  # which run holds the largest round-off is itself round-off
+        name = f"none above {ROUND_OFF:.0e} (round-off)"
     return {"largest total increase": worst, "of run": name}, _v(worst < 1e-6), ""
 
 

@@ -38,11 +38,13 @@ from scipy.optimize import minimize_scalar
 __all__ = ["LyapunovCheck", "lyapunov_check", "check_all", "CHECK_KEYS", "expected_residual", "residual_matches",
            "derive_polar_kinematics", "derive_tracking_error_dynamics", "derive_dfl_linearization",
            "eps_over_e_limit", "mu_inequality", "limit_A8", "limit_sin_ratio", "check_2_15_2_16",
-           "mu_series_at_zero", "oscillator_roots", "appendix_c_checks"]
+           "mu_series_at_zero", "oscillator_roots", "appendix_c_checks", "check_table", "ROUND_OFF"]
 
 N_POINTS = 1000   #: random points per numeric check
 SEED = 20130601   #: seed of the numeric checks
 REL_TOL = 1e-9    #: a residual below REL_TOL * (1 + |V'| + |claim|) at every point counts as zero
+#: numbers below this are round-off, whose digits depend on the CPU: :func:`check_table` prints "< 1e-12"
+ROUND_OFF = 1e-12
 
 # ----------------------------------------------------------------------------- symbols
 
@@ -783,3 +785,34 @@ def appendix_c_checks() -> dict[str, dict]:
         res = sp.Integer(0) if _is_zero(res) else sp.factor(sp.trigsimp(sp.expand(res)))
         out[name] = {"residual": res, "holds": res == 0}
     return out
+
+
+def _num(v: float, spec: str) -> str:
+    """``format(v, spec)``, or ``< 1e-12`` for round-off (see :data:`ROUND_OFF`)."""
+    if abs(v) < ROUND_OFF:  # 0 included: an exact 0 on one CPU is 1e-16 on another
+        return f"> -{ROUND_OFF:.0e}" if v < 0 else f"< {ROUND_OFF:.0e}"
+    return format(v, spec)
+
+
+def check_table(checks: dict) -> str:
+    """The Markdown table of the verification appendix: one row per :class:`LyapunovCheck`.
+
+    Parameters
+    ----------
+    checks : dict of str to LyapunovCheck
+        What :func:`check_all` returns.
+
+    Returns
+    -------
+    str
+        Columns key, law, claim, verdict, what decided it, the largest ``|residual|``, the
+        largest V' found and the mismatch against the :mod:`pputils.laws` implementation;
+        numbers below :data:`ROUND_OFF` are printed as ``< 1e-12``, so that the table is the
+        same on every machine.
+    """
+    head = ("| key | law | claim | verdict | decided by | max \\|residual\\| | max V' | vs pputils |\n"
+            "|---|---|---|---|---|---|---|---|\n")
+    rows = [f"| `{key}` | {c.equations['law']} | {c.equations['claim']} | "
+            f"{'holds' if c.holds else '**fails**'} | {c.decided_by} | {_num(c.max_abs_residual, '.2g')} | "
+            f"{_num(c.max_vdot, '.3g')} | {_num(c.law_mismatch, '.0e')} |" for key, c in checks.items()]
+    return head + "\n".join(rows)
