@@ -72,7 +72,8 @@ class Verdict:
     note: str
 
     def numbers_text(self) -> str:
-        return "; ".join(f"{k} = {_fmt(v)}" for k, v in self.numbers.items())
+        parts = ((k, _fmt(v)) for k, v in self.numbers.items())
+        return "; ".join(f"{k} {t}" if t[0] in "<>" else f"{k} = {t}" for k, t in parts)
 
 
 #: below this, a measured number is round-off (its digits depend on the CPU's floating-point
