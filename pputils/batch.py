@@ -169,7 +169,8 @@ def _prepare_all(law, q0s: np.ndarray, goal, reference, t_final, params) -> list
         try:
             setups.append(prepare(law, q0, goal, reference, t_final, **params))
         except ValueError as exc:
-            raise ValueError(f"q0s[{i}] = {tuple(float(v) for v in q0)}: {exc}") from None
+            # from exc.__cause__: keeps the chain to a bug in a custom law's function
+            raise ValueError(f"q0s[{i}] = {tuple(float(v) for v in q0)}: {exc}") from exc.__cause__
     return setups
 
 

@@ -85,6 +85,11 @@ def _describe(value: Any) -> str:
     return f", got a {type(value).__name__}"
 
 
+def _a(value: Any) -> str:
+    name = type(value).__name__
+    return ("an " if name[:1] in "aeiouAEIOU" else "a ") + name
+
+
 def real(value: Any, name: str, *, eq: str = "") -> float:
     """``value`` as a float, or ``ValueError`` naming ``name`` unless it is a finite real number.
 
@@ -277,8 +282,16 @@ def params(values: Mapping[str, Any], where: str = "") -> dict[str, float]:
     Raises
     ------
     ValueError
-        If a value is not a finite real number.
+        If ``values`` is not a mapping, a name is not a string, or a value is not a finite
+        real number.
     """
+    tail = f" {where}" if where else ""
+    if not isinstance(values, Mapping):
+        raise ValueError(f"parameters must be a dict of names to numbers ({{'k1': 1.0}}), got {values!r:.80} "
+                         f"({_a(values)}){tail}")
+    for name in values:
+        if not isinstance(name, str):
+            raise ValueError(f"parameter names must be strings, got {name!r} ({_a(name)}){tail}")
     return {name: real(value, f"parameter {name}", eq=where) for name, value in values.items()}
 
 

@@ -60,7 +60,7 @@ class Params(dict):
 
     def __missing__(self, name):
         known = ", ".join(k for k in self if k not in ("sx", "sy")) or "none"
-        raise ValueError(f"law {self.law}: parameter {name!r} is not set; the law's parameters are: {known}"
+        raise _UnsetParameter(f"law {self.law}: parameter {name!r} is not set; the law's parameters are: {known}"
                          f"{self.hint}")
 
 
@@ -384,6 +384,195 @@ def _pointwise_bounds(fn: Callable) -> Callable:
     wrapper._pointwise = True
     wrapper.__wrapped__ = fn
     return wrapper
+
+
+# ----------------------------------------------------------------------------- custom_law's guards
+
+#: per family: (the control function's arguments, what it returns, V's arguments, V' claim's arguments)
+_SIGNATURES = {
+    "polar": (("t", "r", "gamma", "delta", "p"), "(v, omega)", ("t", "r", "gamma", "delta", "p"),
+              ("t", "r", "gamma", "delta", "p")),
+    "tv": (("t", "e1", "e2", "e3", "vd", "p"), "(u1, u2)", ("t", "e1", "e2", "e3", "p"),
+           ("t", "e1", "e2", "e3", "vd", "p")),
+    "dfl": (("t", "ex", "ey", "dex", "dey", "p"), "(u1, u2) = (x'', y'')", ("t", "ex", "ey", "dex", "dey", "p"),
+            ("t", "ex", "ey", "dex", "dey", "p")),
+}
+
+
+class _UnsetParameter(ValueError):
+    """``p["name"]`` of a name the law does not have (:class:`Params`); passes the guards unchanged."""
+
+
+def _math_error(exc: BaseException) -> bool:
+    """True for the errors plain Python math raises where numpy would return nan or inf
+    (ZeroDivisionError, OverflowError, ``math.sqrt(-1)``'s "math domain error")."""
+    return isinstance(exc, ArithmeticError) or (isinstance(exc, ValueError) and "math domain error" in str(exc))
+
+
+def _check_signature(fn: Callable, role: str, args: tuple, key: str, family: str, tail: str = "") -> None:
+    """``ValueError`` unless ``fn`` accepts ``len(args)`` positional arguments (``*args`` and defaults count)."""
+    import inspect  # noqa: PLC0415
+
+    try:
+        sig = inspect.signature(fn)
+    except (TypeError, ValueError):  # a builtin without a signature: nothing to check
+        return
+    try:
+        sig.bind(*args)
+    except TypeError as exc:
+        name = getattr(fn, "__name__", type(fn).__name__)
+        raise ValueError(f"custom law {key}: {role} of family {family!r} must take {len(args)} arguments "
+                         f"{role}({', '.join(args)}){tail}, but {name}{sig} does not: {exc}") from None
+
+
+def _a(value) -> str:
+    """"a float", "an int", "None": what ``value`` is, for a message."""
+    if value is None:
+        return "None"
+    name = type(value).__name__
+    return ("an " if name[:1] in "aeiouAEIOU" else "a ") + name
+
+
+def _short(value, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _bad_number(value, shape: tuple) -> str | None:
+    """Why ``value`` is not a real number or a real array broadcastable to ``shape`` (None: it is)."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "iuf":
+            kind = {"b": "booleans", "c": "complex numbers"}.get(value.dtype.kind, f"dtype {value.dtype}")
+            return f"an array of {kind}"
+        if not shape and value.size == 1:
+            return None
+        try:
+            np.broadcast_to(value, shape)
+        except ValueError:
+            return f"an array of shape {value.shape}, not broadcastable to the input shape {shape}"
+        return None
+    if _args.is_real(value):
+        return None
+    if isinstance(value, (bool, np.bool_)):
+        return "a boolean"
+    if isinstance(value, (complex, np.complexfloating)):
+        return "a complex number"
+    return _a(value)
+
+
+def _control_output(out, shape: tuple, key: str, returns: str):
+    """The pair ``out`` of a custom control function, checked: real numbers (or real arrays
+    broadcastable to ``shape``); ``ValueError`` saying what came back and what must."""
+    must = f"it must return {returns}: two real numbers, or two real arrays of the input's shape {shape}"
+    if not shape:
+        must = f"it must return {returns}: two real numbers"
+    if isinstance(out, np.ndarray) and out.ndim >= 1 and out.shape[0] == 2 and (
+            out.shape[1:] == shape or (not shape and out.ndim == 1)):
+        pair = (out[0], out[1])
+    elif isinstance(out, (tuple, list)) and len(out) == 2:
+        pair = tuple(out)
+    else:
+        what = "None" if out is None else f"{_short(out)} ({_a(out)}" + (
+            f" of length {len(out)})" if isinstance(out, (tuple, list))
+            else f" of shape {out.shape})" if isinstance(out, np.ndarray) else ")")
+        raise ValueError(f"custom law {key}: the control function returned {what}, {must}")
+    for i, value in enumerate(pair):
+        why = _bad_number(value, shape)
+        if why is not None:
+            raise ValueError(f"custom law {key}: the control function returned {_short(out)}, whose item {i} is "
+                             f"{why}; {must}")
+    if not shape:
+        return tuple(float(np.asarray(v).reshape(-1)[0]) if isinstance(v, np.ndarray) else v for v in pair)
+    return pair
+
+
+def _custom_control(fn: Callable, key: str, family: str, params: Callable) -> Callable:
+    """The control function of :func:`custom_law`, as the simulators call it.
+
+    Like :func:`_pointwise` (a function that fails on arrays is called once per point), and
+    at every point: an error of plain math (ZeroDivisionError, OverflowError, "math domain
+    error") gives nan there, which the simulators' NaN handling reports (SimulationError,
+    BoundViolation, batch status "failed"); any other exception (a bug in the function) is a
+    ``ValueError`` naming the law, the exception, the time and the coordinates, chained to
+    it; an output that is not a pair of real numbers (arrays) is a ``ValueError``.
+    """
+    state = {"arrays": True}
+    names, returns = _SIGNATURES[family][0][1:-1], _SIGNATURES[family][1]
+
+    def point(t, coords, p):
+        try:
+            out = fn(t, *coords, p)
+        except _UnsetParameter:
+            raise
+        except Exception as exc:  # noqa: BLE001 (a student's function may raise anything)
+            if _math_error(exc):
+                return math.nan, math.nan
+            where = ", ".join(f"{n} = {_short(c, 24)}" for n, c in zip(("t", *names), (t, *coords)))
+            raise ValueError(f"custom law {key}: the control function raised {type(exc).__name__} at {where}: "
+                             f"{exc} (a bug in the function? the exception it raised is chained above)") from exc
+        return _control_output(out, (), key, returns)
+
+    def wrapper(t, *args):
+        *coords, p = args
+        p = params(p)
+        shape = _shape(t, *coords, *p.values())
+        if not shape:
+            return point(t, coords, p)
+        if state["arrays"]:
+            try:
+                with np.errstate(all="ignore"):
+                    return _control_output(fn(t, *coords, p), shape, key, returns)
+            except Exception:  # noqa: BLE001 (a float-only function fails in many ways on arrays)
+                state["arrays"] = False
+        results = [point(_at(t, i, shape), tuple(_at(c, i, shape) for c in coords), _point_params(p, i, shape))
+                   for i in np.ndindex(shape)]
+        return tuple(np.array([r[k] for r in results], dtype=float).reshape(shape) for k in (0, 1))
+
+    wrapper._pointwise = True
+    wrapper.__doc__ = fn.__doc__
+    wrapper.__wrapped__ = fn
+    return wrapper
+
+
+def _bounds_output(out, key: str, coordinates: tuple, at_start: bool = False) -> dict:
+    """``out`` of a custom ``bounds(t, p)``, checked: a dict of the family's coordinates to
+    (lower, upper) pairs of real numbers or real arrays (``at_start``: also lower < upper)."""
+    head = f"custom law {key}: bounds(t, p) must return a dict {{coordinate: (lower, upper)}}"
+    if not isinstance(out, Mapping):
+        raise ValueError(f"{head}, but it returned {_short(out)}" + ("" if out is None else f" ({_a(out)})"))
+    for name, pair in out.items():
+        if name not in coordinates:
+            raise ValueError(f"{head}, with coordinates among {', '.join(coordinates)}; got {name!r}")
+        if not (isinstance(pair, (tuple, list)) or (isinstance(pair, np.ndarray) and pair.ndim >= 1)) \
+                or len(pair) != 2:
+            raise ValueError(f"{head}: the bound on {name} is {_short(pair)}, not a pair (lower, upper)")
+        for side, value in zip(("lower", "upper"), pair):
+            why = _bad_number(value, np.shape(value))
+            if why is not None:
+                raise ValueError(f"{head}: the {side} bound on {name} is {_short(value)}, {why}; it must be a "
+                                 "real number (or a real array)")
+        if at_start:
+            with np.errstate(invalid="ignore"):
+                ordered = np.all(np.asarray(pair[0], dtype=float) < np.asarray(pair[1], dtype=float))
+            if not ordered:
+                raise ValueError(f"{head} with lower < upper; at t = 0 the bound on {name} is {_short(tuple(pair))}")
+    return dict(out)
+
+
+def _custom_bounds(fn: Callable, key: str, coordinates: tuple, params: Callable) -> Callable:
+    """The ``bounds`` of :func:`custom_law`: its output checked (:func:`_bounds_output`), an
+    exception it raises reported as a ``ValueError`` naming it; arrays of times as :func:`_pointwise_bounds`."""
+    def call(t, p):
+        try:
+            out = fn(t, params(p))
+        except _UnsetParameter:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise ValueError(f"custom law {key}: bounds(t, p) raised {type(exc).__name__} at t = {_short(t, 24)}: "
+                             f"{exc}") from exc
+        return _bounds_output(out, key, coordinates)
+    call.__doc__ = fn.__doc__
+    return _pointwise_bounds(call)
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -1226,23 +1415,34 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
         initial heading; it must not be 0, since omega = (u2 cos theta - u1 sin theta) / xi).
         ``p`` holds your ``params`` (plus those above); ``p["name"]`` of a name you did not
         declare raises ``ValueError``. The function may use numpy or plain ``math`` and
-        ``if``: one that does not accept arrays is called once per point.
+        ``if``: one that does not accept arrays is called once per point. Its signature is
+        checked when the law is built (``ValueError`` stating the family's). It must return
+        two real numbers (or real arrays of the input's shape); anything else is a
+        ``ValueError`` when it is called. Where plain math fails (ZeroDivisionError,
+        OverflowError, ``math.sqrt(-1)``) the input is taken as nan, which stops the run as
+        any non-finite input does (:class:`~pputils.SimulationError`, a batch's status
+        ``"failed"``); any other exception it raises (a bug) is reported as a ``ValueError``
+        naming it, the time and the coordinates, with the original exception chained.
     family : {"polar", "tv", "dfl"}
         Which coordinates ``control`` takes (see above).
-    params : dict, optional
-        Parameter names and default values. ``simulate(law, q0, name=value)`` overrides a
+    params : dict of str to float, optional
+        Parameter names and default values (finite real numbers). ``simulate(law, q0, name=value)`` overrides a
         declared name; any other name is refused.
     lyapunov, vdot_claim : callable, optional
         Your V and claimed V' (the law's arguments without ``vd``, except in vdot_claim of
         ``"tv"``); default 0.
     bounds : callable, optional
         ``bounds(t, p) -> {coordinate: (lower, upper)}``, coordinates named as in
-        ``control`` (``"r"``, ``"gamma"``, ``"e3"``, ``"ex"`` ...). The start must lie
-        strictly inside, and the run stops with :class:`~pputils.BoundViolation` on a crossing.
+        ``control`` (``"polar"``: r, gamma, delta; ``"tv"``: e1, e2, e3; ``"dfl"``: ex, ey,
+        dex, dey, xi), each ``(lower, upper)`` real numbers (or arrays of ``t``'s shape) with
+        lower < upper. The start must lie strictly inside, and the run stops with
+        :class:`~pputils.BoundViolation` on a crossing. It is called once at t = 0 with the
+        default parameters when the law is built, to check its output.
     t_final : float
         Default simulated time (s).
     checks : callable, optional
-        ``checks(p)`` raising ``ValueError`` for a parameter out of range.
+        ``checks(p)`` raising ``ValueError`` for a parameter out of range (any other
+        exception it raises is reported as a ``ValueError`` naming it).
     regulates_heading : bool, optional
         Whether the law drives the heading to the goal's too; default True, False for
         ``"dfl"`` (the run then stops and "time to goal" counts on the position only).
@@ -1254,6 +1454,15 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
     Law
         A law :func:`pputils.simulate` accepts.
 
+    Raises
+    ------
+    ValueError
+        An unknown family; a ``control``, ``lyapunov``, ``vdot_claim``, ``bounds`` or
+        ``checks`` that is not a function or does not take the family's arguments; ``params``
+        that is not a dict of names to finite real numbers; ``bounds`` whose output at t = 0
+        is not a dict of the family's coordinates to (lower, upper) with lower < upper, or
+        that raises.
+
     Examples
     --------
     >>> def my_law(t, r, gamma, delta, p):
@@ -1262,10 +1471,25 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
     """
     if family not in ("polar", "tv", "dfl"):
         raise ValueError(f"family must be 'polar', 'tv' or 'dfl', got {family!r}")
-    if not callable(control):
-        raise ValueError(f"control must be a function, got {control!r}")
     if not isinstance(key, str):
         raise ValueError(f"key must be a string, got {key!r}")
+    if not callable(control):
+        raise ValueError(f"control must be a function, got {control!r}")
+    for name, fn in (("lyapunov", lyapunov), ("vdot_claim", vdot_claim), ("bounds", bounds), ("checks", checks)):
+        if fn is not None and not callable(fn):
+            raise ValueError(f"{name} must be a function or None, got {_short(fn)} ({_a(fn)})")
+    args, returns, v_args, claim_args = _SIGNATURES[family]
+    _check_signature(control, "control", args, key, family, f" -> {returns}")
+    for name, fn, fn_args in (("lyapunov", lyapunov, v_args), ("vdot_claim", vdot_claim, claim_args)):
+        if fn is not None:
+            _check_signature(fn, name, fn_args, key, family)
+    if bounds is not None:
+        _check_signature(bounds, "bounds", ("t", "p"), key, family, " -> {coordinate: (lower, upper)}")
+    if checks is not None:
+        _check_signature(checks, "checks", ("p",), key, family)
+    if params is not None and not isinstance(params, Mapping):
+        raise ValueError(f"params must be a dict of parameter names to numbers ({{'k1': 1.0}}), got {_short(params)} "
+                         f"({_a(params)})")
     params = _args.params(params or {}, "(custom_law)")
     t_final = _args.positive(t_final, "t_final")
 
@@ -1285,22 +1509,38 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
         if family == "dfl" and not (math.isfinite(p["xi0"]) and p["xi0"] != 0):
             raise ValueError(f"xi0 = {p['xi0']!r} must be finite and non-zero: omega divides by xi = v (section 2.3)")
         if checks is not None:
-            checks(Params(p, key, hint))
+            try:
+                checks(Params(p, key, hint))
+            except ValueError:
+                raise
+            except Exception as exc:  # noqa: BLE001 (a bug in the student's checks)
+                raise ValueError(f"custom law {key}: checks(p) raised {type(exc).__name__}: {exc} (it must return "
+                                 "None, or raise ValueError for a parameter out of range)") from exc
+
+    def as_params(p):
+        return p if isinstance(p, Params) and p.hint else Params(p, key, hint)
 
     def with_params(fn):
         if fn is None:
             return None
 
         def call(*args):
-            p = args[-1]
-            return fn(*args[:-1], p if isinstance(p, Params) and p.hint else Params(p, key, hint))
+            return fn(*args[:-1], as_params(args[-1]))
         call.__doc__ = fn.__doc__
-        return _pointwise_bounds(call) if fn is bounds else _pointwise(call)
+        return _pointwise(call)
 
-    return Law(key, title, family, with_params(control), with_params(lyapunov) or zero,
-               with_params(vdot_claim) or zero, {"law": "yours"}, defaults, {r: float(t_final) for r in refs},
-               bounds=with_params(bounds), checks=check, references=refs,
-               regulates_heading=(family != "dfl") if regulates_heading is None else bool(regulates_heading))
+    from .simulation import FAMILIES  # noqa: PLC0415 (simulation imports this module)
+    # the coordinates every simulator computes (the robot model's controller of a "tv" law has e1, e2, e3 only)
+    coordinates = tuple(c for c in FAMILIES[family].coordinates if not (family == "tv" and c in ("xd", "vd")))
+    law = Law(key, title, family, _custom_control(control, key, family, as_params), with_params(lyapunov) or zero,
+              with_params(vdot_claim) or zero, {"law": "yours"}, defaults, {r: float(t_final) for r in refs},
+              bounds=None if bounds is None else _custom_bounds(bounds, key, coordinates, as_params),
+              checks=check, references=refs,
+              regulates_heading=(family != "dfl") if regulates_heading is None else bool(regulates_heading))
+    if bounds is not None:  # the bounds' output, checked once at t = 0 with the default parameters
+        p0 = Params({info.name: info.value for info in law.parameters()}, key, hint)
+        _bounds_output(law.bounds(0.0, p0), key, coordinates, at_start=True)
+    return law
 
 
 def parameter_table(fmt: str = "markdown") -> str:

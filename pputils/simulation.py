@@ -269,7 +269,8 @@ def prepare(law: "str | Law", q0, goal=(0.0, 0.0, 0.0), reference: str | None = 
         if reference:
             refs.check(reference, p)
     except ValueError as exc:
-        raise ValueError(str(exc) + _from_start_note(defaults, params, p, q0, str(exc))) from None
+        # from exc.__cause__: keeps the chain to a bug in a custom law's function
+        raise ValueError(str(exc) + _from_start_note(defaults, params, p, q0, str(exc))) from exc.__cause__
     fam.after_checks(p, c0)
     if t_final is None:
         t_final = law.t_final[reference or "none"]
@@ -289,7 +290,8 @@ def prepare(law: "str | Law", q0, goal=(0.0, 0.0, 0.0), reference: str | None = 
     try:
         _check_feasible(setup)
     except ValueError as exc:
-        raise ValueError(str(exc) + _from_start_note(defaults, params, p, q0, str(exc), bounds=True)) from None
+        # from exc.__cause__: keeps the chain to a bug in a custom law's function
+        raise ValueError(str(exc) + _from_start_note(defaults, params, p, q0, str(exc), bounds=True)) from exc.__cause__
     return setup
 
 

@@ -275,3 +275,182 @@ def test_launch_buttons_only_with_a_repository():
     real = SimpleNamespace(html_theme_options={"repository_url": "https://github.com/me/pp", "launch_buttons": buttons})
     launch._drop_launch_buttons(None, real)
     assert real.html_theme_options["launch_buttons"] == buttons
+
+
+# ----------------------------------------------------------------------------- custom_law's contract (issue 16)
+
+def _pol(t, r, g, d, p):
+    return r * np.cos(g), 2.0 * g
+
+
+def _tv(t, e1, e2, e3, vd, p):
+    return e1, e2 + e3
+
+
+def _entry(name):
+    """One run of ``law`` through simulate, simulate_batch or simulate_robot (short horizon)."""
+    from pputils.batch import simulate_batch
+    from pputils.robot import simulate_robot
+    return {"simulate": lambda law: simulate(law, Q0, t_final=2.0),
+            "batch": lambda law: simulate_batch(law, [Q0, (1.0, 0.5, 0.3)], t_final=2.0),
+            "robot": lambda law: simulate_robot(law, Q0, t_final=2.0)}[name]
+
+
+ENTRIES = ["simulate", "batch", "robot"]
+
+
+@pytest.mark.parametrize("fn, family, expected", [
+    (_pol, "tv", r"control\(t, e1, e2, e3, vd, p\) -> \(u1, u2\), but _pol\(t, r, g, d, p\)"),
+    (_tv, "polar", r"control\(t, r, gamma, delta, p\) -> \(v, omega\), but _tv"),
+    (_pol, "dfl", r"control\(t, ex, ey, dex, dey, p\)"),
+    (lambda t, r: (r, r), "polar", r"must take 5 arguments"),
+])
+def test_custom_law_checks_the_signature_for_its_family(fn, family, expected):
+    with pytest.raises(ValueError, match=expected):
+        custom_law(fn, family=family)
+    custom_law(lambda *args: (args[1], args[2]), family=family)          # *args is fine
+    custom_law(lambda t, a, b, c, d=0.0, p=None, *rest: (a, b), family=family)  # so are defaults
+    with pytest.raises(ValueError, match=r"lyapunov of family 'polar' must take 5 arguments"):
+        custom_law(_pol, lyapunov=lambda t, r, p: r)
+    with pytest.raises(ValueError, match=r"bounds of family 'polar' must take 2 arguments"):
+        custom_law(_pol, bounds=lambda t: {"r": (0.0, 9.0)})
+
+
+@pytest.mark.parametrize("kwargs, expected", [
+    ({"params": [1]}, r"params must be a dict of parameter names to numbers .* got \[1\] \(a list\)"),
+    ({"params": "k"}, r"params must be a dict .* \(a str\)"),
+    ({"params": {1: 2.0}}, r"parameter names must be strings, got 1 \(an int\)"),
+    ({"checks": 5}, r"checks must be a function or None, got 5"),
+    ({"bounds": 5}, r"bounds must be a function or None, got 5"),
+    ({"lyapunov": "V"}, r"lyapunov must be a function or None"),
+])
+def test_custom_law_validates_its_declarations(kwargs, expected):
+    with pytest.raises(ValueError, match=expected):
+        custom_law(_pol, **kwargs)
+
+
+@pytest.mark.parametrize("entry", ENTRIES)
+def test_custom_law_checks_that_raise_a_bug_are_reported(entry):
+    law = custom_law(_pol, params={"k": 1.0}, checks=lambda p: p + 1)
+    with pytest.raises(ValueError, match=r"custom law custom: checks\(p\) raised TypeError: unsupported") as info:
+        _entry(entry)(law)
+    assert isinstance(info.value.__cause__, TypeError)
+    with pytest.raises(ValueError, match="k must be positive"):  # a ValueError of the student's checks passes
+        simulate(custom_law(_pol, params={"k": -1.0}, checks=lambda p: _raise_if(p["k"] <= 0, "k must be positive")),
+                 Q0)
+
+
+def _raise_if(cond, message):
+    if cond:
+        raise ValueError(message)
+
+
+BAD_OUTPUTS = [
+    (None, r"returned None, it must return \(v, omega\)"),
+    (1.0, r"returned 1.0 \(a float\), it must return \(v, omega\)"),
+    (("a", "b"), r"returned \('a', 'b'\), whose item 0 is a str"),
+    ([1.0, 2.0, 3.0], r"\(a list of length 3\)"),
+    (np.zeros(3), r"ndarray of shape \(3,\)\)"),
+    ({"v": 1.0}, r"\(a dict\)"),
+    ((1 + 1j, 0.0), r"whose item 0 is a complex number"),
+    ((True, False), r"whose item 0 is a boolean"),
+    ((1.0, "x"), r"whose item 1 is a str"),
+]
+
+
+@pytest.mark.parametrize("entry", ENTRIES)
+@pytest.mark.parametrize("out, expected", BAD_OUTPUTS, ids=[repr(o)[:20] for o, _ in BAD_OUTPUTS])
+def test_custom_law_refuses_a_bad_output_of_the_control_function(entry, out, expected):
+    law = custom_law(lambda t, r, g, d, p: out)
+    with pytest.raises(ValueError, match=expected) as info:
+        _entry(entry)(law)
+    assert str(info.value).startswith("custom law custom: the control function returned ")
+
+
+@pytest.mark.parametrize("entry", ENTRIES)
+def test_custom_law_complex_arrays_are_refused_not_truncated(entry):
+    law = custom_law(lambda t, r, g, d, p: (r * np.cos(g) + 0j, 2.0 * g))
+    with pytest.raises(ValueError, match="whose item 0 is a complex number"):
+        _entry(entry)(law)
+
+
+def test_custom_law_good_outputs_still_run():
+    from pputils.batch import simulate_batch
+    as_array = custom_law(lambda t, r, g, d, p: np.array([r * np.cos(g), 2.0 * g]), t_final=3.0)
+    as_list = custom_law(lambda t, r, g, d, p: [r * np.cos(g), 2.0 * g], t_final=3.0)
+    ints = custom_law(lambda t, r, g, d, p: (0, 0), t_final=1.0)
+    for law in (as_array, as_list, ints):
+        assert simulate(law, Q0).status in ("goal", "t_final")
+        assert set(simulate_batch(law, [Q0, (1.0, 0.5, 0.3)]).status) <= {"goal", "t_final"}
+
+
+def _zero_div(t, r, g, d, p):
+    return (1.0 / 0.0 if t > 0.5 else -r), -g
+
+
+def _domain(t, r, g, d, p):
+    return (math.sqrt(-1.0) if t > 0.5 else -r), -g
+
+
+def _overflow(t, r, g, d, p):
+    return (math.exp(1000.0) if t > 0.5 else -r), -g
+
+
+@pytest.mark.parametrize("fn", [_zero_div, _domain, _overflow])
+def test_custom_law_math_errors_stop_every_simulator_alike(fn):
+    """A math error inside the law is nan there: SimulationError, batch/robot status "failed"."""
+    from pputils.batch import simulate_batch
+    from pputils.robot import simulate_robot
+    law = custom_law(fn)
+    with pytest.raises(pputils.SimulationError) as info:
+        simulate(law, Q0, t_final=2.0)
+    assert 0.4 < info.value.t <= 0.6 and info.value.result is not None
+    assert list(simulate_batch(law, [Q0, (1.0, 0.5, 0.3)], t_final=2.0).status) == ["failed", "failed"]
+    assert simulate_robot(law, Q0, t_final=2.0).status == "failed"
+
+
+def _type_bug(t, r, g, d, p):
+    return None + 1
+
+
+def _name_bug(t, r, g, d, p):
+    return undefined_name, g  # noqa: F821
+
+
+@pytest.mark.parametrize("entry", ENTRIES)
+@pytest.mark.parametrize("fn, exc", [(_type_bug, TypeError), (_name_bug, NameError)])
+def test_custom_law_a_bug_in_the_control_function_is_reported(entry, fn, exc):
+    law = custom_law(fn)
+    with pytest.raises(ValueError, match=rf"custom law custom: the control function raised {exc.__name__} at "
+                                         r"t = 0.0, r = 1.414.*, gamma = .*, delta = .*") as info:
+        _entry(entry)(law)
+    assert isinstance(info.value.__cause__, exc)
+
+
+@pytest.mark.parametrize("bounds, expected", [
+    (lambda t, p: {"zz": (0.0, 1.0)}, r"with coordinates among r, gamma, delta; got 'zz'"),
+    (lambda t, p: None, r"but it returned None"),
+    (lambda t, p: [1, 2], r"but it returned \[1, 2\] \(a list\)"),
+    (lambda t, p: {"r": 5.0}, r"the bound on r is 5.0, not a pair \(lower, upper\)"),
+    (lambda t, p: 1 / 0, r"bounds\(t, p\) raised ZeroDivisionError at t = 0.0"),
+    (lambda t, p: {"r": ("a", "b")}, r"the lower bound on r is 'a', a str"),
+    (lambda t, p: {"r": (5.0, 0.0)}, r"with lower < upper; at t = 0 the bound on r is \(5.0, 0.0\)"),
+    (lambda t, p: {"r": (0.0, 1j)}, r"the upper bound on r is 1j, a complex number"),
+])
+def test_custom_law_validates_its_bounds_when_built(bounds, expected):
+    with pytest.raises(ValueError, match=expected) as info:
+        custom_law(_pol, bounds=bounds)
+    assert str(info.value).startswith("custom law custom: bounds(t, p) ")
+
+
+def test_custom_law_bounds_coordinates_per_family():
+    custom_law(_tv, family="tv", bounds=lambda t, p: {"e3": (-2.0, 2.0), "e1": (-np.inf, 9.0)})
+    custom_law(lambda t, ex, ey, dex, dey, p: (ex, ey), family="dfl", bounds=lambda t, p: {"ex": (-3.0, 3.0)})
+    with pytest.raises(ValueError, match="coordinates among e1, e2, e3; got 'r'"):
+        custom_law(_tv, family="tv", bounds=lambda t, p: {"r": (0.0, 1.0)})
+    with pytest.raises(ValueError, match="coordinates among ex, ey, dex, dey, xi; got 'gamma'"):
+        custom_law(lambda t, ex, ey, dex, dey, p: (ex, ey), family="dfl", bounds=lambda t, p: {"gamma": (0.0, 1.0)})
+    # bounds that go wrong for other parameters than the defaults: refused at run time, still a ValueError
+    law = custom_law(_pol, params={"k": 1.0}, bounds=lambda t, p: {"r": (0.0, 9.0)} if p["k"] > 0 else None)
+    with pytest.raises(ValueError, match=r"but it returned None"):
+        simulate(law, Q0, k=-1.0)
