@@ -82,8 +82,11 @@ def test_citation_cff() -> None:
 
 
 def test_changelog_first_entry_is_this_version() -> None:
+    """The first released entry is this version; changes since sit above it under "Unreleased"."""
     heads = re.findall(r"^## (\S+)", (ROOT / "CHANGELOG.md").read_text(), flags=re.M)
-    assert heads and heads[0] == VERSION, f"first CHANGELOG.md entry {heads[:1]} is not {VERSION}"
+    released = heads[1:] if heads[:1] == ["Unreleased"] else heads
+    assert released and released[0] == VERSION, f"first released CHANGELOG.md entry {released[:1]} is not {VERSION}"
+    assert "Unreleased" not in released, "one Unreleased section, at the top"
 
 
 def test_license_is_mit_everywhere() -> None:
