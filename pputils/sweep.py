@@ -288,7 +288,7 @@ def expand(spec: dict, max_work: int | None = None) -> list[dict]:
         q0s = _starts(case, s["starts"])
         for lc in law_combos:
             params = {**case.get("params", {}), **dict(zip(law_names, lc))}
-            _check_task_work(case, params, q0s, s, min(s["chunk"], len(robot_combos)), len(tasks))
+            _check_task_work(case, q0s, s, min(s["chunk"], len(robot_combos)), len(tasks))
             for j in range(0, len(robot_combos), s["chunk"]):
                 tasks.append({"index": len(tasks), "case": ci, "law": case["law"], "reference": case.get("reference"),
                               "params": params, "law_grid": dict(zip(law_names, lc)),
@@ -325,7 +325,7 @@ def _check_sweep_work(s: dict, n_robot: int, n_law: int, n_starts: int) -> None:
             "values or starts, a shorter t_final or a larger dt cut it, or raise max_work (--max-work)")
 
 
-def _check_task_work(case: dict, params: dict, q0s: np.ndarray, s: dict, n_combos: int, index: int) -> None:
+def _check_task_work(case: dict, q0s: np.ndarray, s: dict, n_combos: int, index: int) -> None:
     """``ValueError`` naming the task when its robot batch would be over :data:`pputils.robot.MAX_WORK`."""
     t_final = _t_final(case, s)
     try:
