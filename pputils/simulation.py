@@ -49,7 +49,7 @@ from . import checks
 from . import performance as pf
 from . import references as refs
 from .kinematics import from_goal_frame, goal_error, polar, to_goal_frame, tracking_error
-from .laws import LAWS, FromStart, Law, Params, get_law
+from .laws import LAWS, FromStart, Law, Params, _math_error, get_law
 
 __all__ = ["simulate", "SimulationResult", "SimulationError", "BoundViolation", "prepare", "closed_loop",
            "Family", "FAMILIES", "EVENTS", "family", "integrator", "INTEGRATOR", "settling_time",
@@ -516,11 +516,6 @@ def family(law: "str | Law") -> Family:
         return FAMILIES[law.family]
     except KeyError:
         raise ValueError(f"law {law.key}: unknown family {law.family!r}; known: {', '.join(FAMILIES)}") from None
-
-
-def _math_error(exc: Exception) -> bool:
-    """True for the errors :mod:`math` raises where numpy would return nan or inf."""
-    return isinstance(exc, ArithmeticError) or (isinstance(exc, ValueError) and "math domain error" in str(exc))
 
 
 def _rhs(s: Setup) -> Callable:
