@@ -27,7 +27,7 @@ Work budget
     *pose-step* (one trial step of one running pose). One budget covers both, for the whole
     batch: ``max_work`` (:data:`~pputils.batch.MAX_WORK`) pose-steps, where an iteration also
     counts :data:`LOOP_WORK` pose-steps, so that the run time is bounded whatever the number of
-    poses (~10 s on 2 quiet cores, ~20 s on 2 loaded ones, when spent). ``max_steps`` caps the iterations alone
+    poses (~12 s on 2 quiet cores, ~22 s on 2 loaded ones, when spent). ``max_steps`` caps the iterations alone
     (default :data:`~pputils.batch.MAX_STEPS`, what ``max_work`` allows), and a stall check
     starts after :data:`STALL_AFTER` iterations. A spent budget ends the batch with a
     :class:`~pputils.SimulationError` that names the budget, the slowest pose and the likely
@@ -73,11 +73,16 @@ H_MIN = 1e-10
 LOOP_WORK = 250
 #: work budget of one batch in pose-steps, i.e. trial steps summed over the running poses (a pose that
 #: has stopped costs nothing), plus LOOP_WORK for each iteration of the loop. It bounds the run time
-#: whatever the number of poses: ~20 s on 2 loaded cores, ~10 s on 2 quiet ones. The largest use
-#: measured is the Monte Carlo study's chunk of 1,000 poses of (2.19): 3.5e6 (9,000 iterations over
-#: its four sign groups and 1.3e6 pose-steps, 11 s on 2 loaded cores); the other bounded laws use
-#: at most 2.3e6 (4.17 with heating).
-MAX_WORK = 6_000_000
+#: whatever the number of poses: ~12 s on 2 quiet cores, ~22 s on 2 cores running two other jobs.
+#: The largest use measured is the Monte Carlo study's chunk of 500 poses of (2.19): 2.7e6 (8,234
+#: iterations over its four sign groups, 8 s on 2 loaded cores); 1,000 poses of it use 3.5e6, the
+#: other bounded laws at most 2.3e6 per 1,000 poses (4.17 with heating).
+MAX_WORK = 5_000_000
+#: the price of one pose-step of a custom law that is called once per point (written with
+#: :mod:`math`, it refuses arrays), in pose-steps of a law that takes arrays: measured ~80x
+#: (a Python call and a parameter dict per point and stage), so such a batch spends its budget
+#: 80 times faster and ends in about the same time (3,000 poses of such a law: 10 s)
+POINT_WORK = 80
 #: largest number of iterations of the stepping loop of one batch (what MAX_WORK allows)
 MAX_STEPS = MAX_WORK // LOOP_WORK
 #: iterations after which the stall (pace) check of the batch starts
@@ -273,12 +278,14 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
     t_grid = np.zeros(N)
 
     max_steps, max_work = budget["max_steps"], budget["max_work"]
+    per_point = getattr(s.law.control, "per_point", None)  # custom laws: True once called point by point
     while idx.size:
+        price = POINT_WORK if per_point is not None and per_point() else 1
         loops = budget["loops"] + out["n_loops"]
         spent = None
         if loops >= max_steps:
             spent = "steps"
-        elif budget["work"] + out["n_work"] + idx.size + LOOP_WORK > max_work:
+        elif budget["work"] + out["n_work"] + price * idx.size + LOOP_WORK > max_work:
             spent = "work"
         # pace check, as in simulate(): a twentieth of the budget spent with the slowest running
         # pose at a pace that would need over 100 budgets is a stall
@@ -292,7 +299,7 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
             out["ttg"][idx] = np.nan
             break
         out["n_loops"] += 1
-        out["n_work"] += idx.size + LOOP_WORK
+        out["n_work"] += price * idx.size + LOOP_WORK
         h = np.minimum(h, t_final - t)
         ks = [k1]
         stage_margin = {}  # smallest margin over the interior stages (finer than the step ends)
@@ -390,7 +397,10 @@ def _out_of_budget(s: Setup, idx: np.ndarray, t: np.ndarray, h: np.ndarray, t_fi
     largest = f" (largest parameter: {big[0]} = {big[1]:.3g})" if big is not None else ""
     what = {"steps": f"spent its work budget of max_steps = {budget['max_steps']} iterations of the stepping loop",
             "work": (f"spent its work budget of max_work = {budget['max_work']} pose-steps (trial steps summed "
-                     f"over the running poses, plus {LOOP_WORK} for each iteration of the loop)"),
+                     f"over the running poses, plus {LOOP_WORK} for each iteration of the loop)"
+                     + (f"; its law is called once per point (it refuses arrays), so each of its pose-steps "
+                        f"counts {POINT_WORK}: written with numpy instead of math it runs ~{POINT_WORK} times faster"
+                        if getattr(s.law.control, "per_point", lambda: False)() else "")),
             "stalled": (f"stalled (at its pace the slowest pose would need over 100 times the budget of "
                         f"max_steps = {budget['max_steps']} iterations)")}[spent]
     if float(t[i]) < 0.5 * t_final and float(h[i]) < 1e-4 * t_final:
@@ -471,7 +481,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     max_work : int
         Work budget in pose-steps: trial steps summed over the running poses plus
         :data:`LOOP_WORK` per iteration, over the whole batch (default
-        :data:`~pputils.batch.MAX_WORK`, 1.7 times what the Monte Carlo study's chunk of 1,000
+        :data:`~pputils.batch.MAX_WORK`, 1.85 times what the Monte Carlo study's chunk of 500
         poses of (2.19) uses). A batch of many thousands of poses may need a larger value, or
         splitting.
 

@@ -359,6 +359,7 @@ def _pointwise(fn: Callable) -> Callable:
         return np.array([float(r) for r in results]).reshape(shape)
 
     wrapper._pointwise = True
+    wrapper.per_point = lambda: not state["arrays"]  # the batch simulators price such a law higher
     wrapper.__doc__ = fn.__doc__
     wrapper.__wrapped__ = fn
     return wrapper
@@ -452,6 +453,10 @@ def _bad_number(value, shape: tuple) -> str | None:
             return f"an array of shape {value.shape}, not broadcastable to the input shape {shape}"
         return None
     if _args.is_real(value):
+        try:
+            float(value)
+        except OverflowError:  # an int beyond the float range
+            return f"an integer too large for a float ({_short(value, 24)})"
         return None
     if isinstance(value, (bool, np.bool_)):
         return "a boolean"
@@ -529,14 +534,16 @@ def _custom_control(fn: Callable, key: str, family: str, params: Callable) -> Ca
         return tuple(np.array([r[k] for r in results], dtype=float).reshape(shape) for k in (0, 1))
 
     wrapper._pointwise = True
+    wrapper.per_point = lambda: not state["arrays"]  # the batch simulators price such a law higher
     wrapper.__doc__ = fn.__doc__
     wrapper.__wrapped__ = fn
     return wrapper
 
 
-def _bounds_output(out, key: str, coordinates: tuple, at_start: bool = False) -> dict:
+def _bounds_output(out, key: str, coordinates: tuple, at_start: bool = False, shape: tuple | None = None) -> dict:
     """``out`` of a custom ``bounds(t, p)``, checked: a dict of the family's coordinates to
-    (lower, upper) pairs of real numbers or real arrays (``at_start``: also lower < upper)."""
+    (lower, upper) pairs of real numbers or real arrays (``at_start``: also lower < upper;
+    ``shape``: the shape of the inputs, which an array bound must broadcast to)."""
     head = f"custom law {key}: bounds(t, p) must return a dict {{coordinate: (lower, upper)}}"
     if not isinstance(out, Mapping):
         raise ValueError(f"{head}, but it returned {_short(out)}" + ("" if out is None else f" ({_a(out)})"))
@@ -547,7 +554,7 @@ def _bounds_output(out, key: str, coordinates: tuple, at_start: bool = False) ->
                 or len(pair) != 2:
             raise ValueError(f"{head}: the bound on {name} is {_short(pair)}, not a pair (lower, upper)")
         for side, value in zip(("lower", "upper"), pair):
-            why = _bad_number(value, np.shape(value))
+            why = _bad_number(value, np.shape(value) if shape is None else shape)
             if why is not None:
                 raise ValueError(f"{head}: the {side} bound on {name} is {_short(value)}, {why}; it must be a "
                                  "real number (or a real array)")
@@ -563,14 +570,19 @@ def _custom_bounds(fn: Callable, key: str, coordinates: tuple, params: Callable)
     """The ``bounds`` of :func:`custom_law`: its output checked (:func:`_bounds_output`), an
     exception it raises reported as a ``ValueError`` naming it; arrays of times as :func:`_pointwise_bounds`."""
     def call(t, p):
+        pp = params(p)
         try:
-            out = fn(t, params(p))
+            out = fn(t, pp)
         except _UnsetParameter:
             raise
         except Exception as exc:  # noqa: BLE001
             raise ValueError(f"custom law {key}: bounds(t, p) raised {type(exc).__name__} at t = {_short(t, 24)}: "
                              f"{exc}") from exc
-        return _bounds_output(out, key, coordinates)
+        try:  # the shape of the inputs: the time, and the parameters that differ per pose in a batch
+            shape = np.broadcast_shapes(np.shape(t), *(np.shape(v) for v in pp.values()))
+        except ValueError:
+            shape = None
+        return _bounds_output(out, key, coordinates, shape=shape)
     call.__doc__ = fn.__doc__
     return _pointwise_bounds(call)
 
@@ -1539,7 +1551,7 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
               regulates_heading=(family != "dfl") if regulates_heading is None else bool(regulates_heading))
     if bounds is not None:  # the bounds' output, checked once at t = 0 with the default parameters
         p0 = Params({info.name: info.value for info in law.parameters()}, key, hint)
-        _bounds_output(law.bounds(0.0, p0), key, coordinates, at_start=True)
+        _bounds_output(law.bounds(0.0, p0), key, coordinates, at_start=True, shape=())
     return law
 
 

@@ -47,13 +47,13 @@ beyond a barrier) stops the controller too, and the run is marked failed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
 from . import checks
 from .kinematics import polar, tracking_error, wrap
-from .batch import _merge
+from .batch import POINT_WORK, _merge
 from .laws import get_law
 from .simulation import Setup, SimulationError, SimulationResult, _sample, closed_loop, prepare
 
@@ -120,12 +120,30 @@ class Robot:
     seed: int = 0
 
     def with_(self, **changes) -> "Robot":
-        """A copy with some attributes changed (``PIONEER_3DX.with_(delay=0.1)``)."""
+        """A copy with some attributes changed (``PIONEER_3DX.with_(delay=0.1)``).
+
+        Parameters
+        ----------
+        **changes
+            Attributes of :class:`Robot` and their new values (an unknown name is a ``ValueError``).
+
+        Returns
+        -------
+        Robot
+            The copy (checked when it is run, by :func:`check_robot`).
+        """
+        unknown = sorted(set(changes) - {f.name for f in fields(self)})
+        if unknown:
+            raise ValueError(f"unknown robot attribute(s) {', '.join(unknown)}; known: "
+                             f"{', '.join(f.name for f in fields(self))}")
         return replace(self, **changes)
 
     @property
     def sampled(self) -> bool:
-        """Whether the controller is sampled (see the module docstring)."""
+        """Whether the controller is sampled (see the module docstring); ``ValueError`` for a bad attribute."""
+        for name in ("tau", "noise_xy", "noise_theta", "delay"):
+            _nonneg(name, getattr(self, name))
+        _nonneg("accel_max", self.accel_max, allow_none=True, positive=True)
         return bool(self.control_period is not None or np.any(np.asarray(self.tau) > 0)
                     or self.accel_max is not None or np.any(np.asarray(self.noise_xy) > 0)
                     or np.any(np.asarray(self.noise_theta) > 0) or np.any(np.asarray(self.delay) > 0))
@@ -149,7 +167,11 @@ def _nonneg(name: str, value, allow_none: bool = False, positive: bool = False, 
         raise ValueError(f"robot parameter {name} must be a number, got None")
     what = "positive" if positive else "non-negative"
     if checks.is_real(value):
-        arr = np.asarray(float(value))
+        try:
+            arr = np.asarray(float(value))
+        except OverflowError:  # an int beyond the float range
+            raise ValueError(f"robot parameter {name} = {repr(value)[:20]}... is too large: it must be a {what} "
+                             "number") from None
     elif array and isinstance(value, (list, tuple, np.ndarray)):
         try:
             arr = np.asarray(value)
@@ -519,25 +541,41 @@ def run_work(t_final: float, dt: float, n: int) -> int:
         ``max_work`` of :func:`simulate_robot_batch` is compared with (an upper bound: the
         loop ends early once every controller has stopped).
     """
-    steps = t_final / dt
+    steps = checks.positive(t_final, "t_final") / checks.positive(dt, "dt")
     if not steps < 2.0 ** 62:  # a step of 1e-300 s: no loop could run it anyway
         raise ValueError(f"t_final = {t_final:g} s at dt = {dt:g} s is over 2**62 steps")
     return int(round(steps)) * (LOOP_WORK + int(n))
 
 
-def _check_work(t_final: float, dt: float, n: int, max_work) -> None:
-    """``ValueError`` before the run when its work would be over ``max_work`` (see :data:`MAX_WORK`)."""
+def _check_work(t_final: float, dt: float, n: int, max_work, price: int = 1) -> None:
+    """``ValueError`` before the run when its work would be over ``max_work`` (see :data:`MAX_WORK`).
+
+    ``price``: pose-steps one pose-step costs (:data:`pputils.batch.POINT_WORK` for a custom law
+    called once per point).
+    """
     if not (isinstance(max_work, (int, np.integer)) and not isinstance(max_work, bool) and max_work > 0):
         raise ValueError(f"max_work = {max_work!r} must be a positive integer (pose-steps)")
-    if not t_final / dt < 2.0 ** 62 or run_work(t_final, dt, n) > max_work:
+    if not t_final / dt < 2.0 ** 62 or run_work(t_final, dt, price * n) > max_work:
         steps = t_final / dt
-        work = steps * (LOOP_WORK + n)
-        fit = max_work // (LOOP_WORK + n)
+        work = steps * (LOOP_WORK + price * n)
+        fit = max_work // (LOOP_WORK + price * n)
+        slow = (f"; its law is called once per point (it refuses arrays), so each pose-step counts {price}: "
+                "written with numpy instead of math it runs that much faster" if price > 1 else "")
         raise ValueError(
             f"t_final = {t_final:g} s at dt = {dt:g} s is {steps:.6g} steps of {n} pose(s): {work:.3g} pose-steps of work, "
             f"over the robot model's budget max_work = {max_work} (steps x ({LOOP_WORK} + poses), ~12 s on 2 quiet "
-            f"cores): at most {fit} steps fit, e.g. t_final <= {fit * dt:.4g} s; raise dt, shorten t_final, split "
-            "the batch, or raise max_work")
+            f"cores){slow}: at most {fit} steps fit, e.g. t_final <= {fit * dt:.4g} s; raise dt, shorten t_final, "
+            "split the batch, or raise max_work")
+
+
+def _price(s: Setup) -> int:
+    """:data:`pputils.batch.POINT_WORK` for a custom law that refuses arrays (found by one evaluation), else 1."""
+    per_point = getattr(s.law.control, "per_point", None)
+    if per_point is None:
+        return 1
+    with np.errstate(all="ignore"):
+        closed_loop(s, 0.0, s.y0)  # a bug in the law is reported here as it would be at the first step
+    return POINT_WORK if per_point() else 1
 
 
 def _run_args(law, goal, t_final, params: dict):
@@ -584,7 +622,7 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
             raise ValueError(f"q0s[{i}] = {tuple(float(v) for v in q0)}: {exc}") from None
     s = _merge(setups)
     _check_horizon(robot, s.t_final)
-    _check_work(s.t_final, dt, len(setups), max_work)
+    _check_work(s.t_final, dt, len(setups), max_work, _price(s))
     loop = _Loop(s, robot, dt, goal_tol, r_stop)
     out, _, _ = loop.run(s.t_final)
     out.extra.update({"dt": dt, "goal_tol": goal_tol, "r_stop": r_stop, "sampled": robot.sampled})
@@ -654,8 +692,8 @@ def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, 
             raise ValueError(f"robot parameter {name} must be one number for one run (arrays: simulate_robot_batch)")
     s1 = prepare(law, q0, goal, reference, t_final, **params)
     _check_horizon(robot, s1.t_final)
-    _check_work(s1.t_final, dt, 1, max_work)
     s = Setup(s1.law, s1.reference, s1.p, s1.goal, s1.q0, s1.y0[:, None], s1.t_final)
+    _check_work(s1.t_final, dt, 1, max_work, _price(s))
     loop = _Loop(s, robot, dt, goal_tol, r_stop, record_every=int(round(ratio)))
     summary, rec, _ = loop.run(s.t_final)
     t = np.array(rec["t"])

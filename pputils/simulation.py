@@ -42,7 +42,7 @@ from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, Radau
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau
 from scipy.optimize import brentq
 
 from . import checks
@@ -834,7 +834,7 @@ def _integrate(s: Setup, f: Callable, method, rtol: float, atol, events: list, a
         return f(t, y)
 
     cls = METHODS.get(method, method) if isinstance(method, str) else method
-    if isinstance(cls, str):
+    if isinstance(cls, str) or not (isinstance(cls, type) and issubclass(cls, OdeSolver)):
         raise ValueError(f"method must be one of {', '.join(METHODS)} (or an OdeSolver class), got {method!r}")
     solver = cls(fun, 0.0, s.y0, s.t_final, rtol=rtol, atol=atol)
     run = _Run(ts=[0.0], interpolants=[], alt_segment=cls in (BDF, LSODA), y_end=s.y0)

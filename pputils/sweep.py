@@ -63,6 +63,7 @@ import numpy as np
 from . import checks
 from .robot import MAX_WORK, PIONEER_3DX, Robot, _check_work, run_work, simulate_robot_batch
 from .simulation import _resolve_arguments
+from .verification.montecarlo import MAX_POSES
 
 __all__ = ["expand", "run_task", "run_sweep", "write_parquet", "read_parquet", "ROBOT_FIELDS", "SWEEP_MAX_WORK"]
 
@@ -125,6 +126,9 @@ def _check_spec(spec: dict, max_work=None) -> dict:
     if not isinstance(starts, dict) or ("poses" not in starts and not _count(starts.get("n"))):
         raise ValueError("starts must be {'n': N, 'seed': S} with N a positive integer, or "
                          "{'poses': [[x, y, theta], ...]}")
+    if "poses" not in starts and starts["n"] > MAX_POSES:
+        raise ValueError(f"starts.n = {str(starts['n'])[:20]}{'...' if len(str(starts['n'])) > 20 else ''} is over "
+                         f"the limit MAX_POSES = {MAX_POSES} of the start sampler")
     if "poses" in starts:
         checks.poses(starts["poses"], "starts.poses")
     extra = sorted(set(map(str, starts)) - {"n", "seed", "box", "poses"})

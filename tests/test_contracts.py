@@ -360,7 +360,7 @@ def test_a_large_stiff_batch_ends_in_its_default_budget_within_the_limit(n):
     (pputils.batch.MAX_WORK) within the limit, keeping the summaries so far."""
     from pputils.batch import MAX_WORK, BatchResult
     start = time.perf_counter()
-    with time_limit(), pytest.raises(SimulationError, match=r"work budget of max_work = 6000000 pose-steps") as info:
+    with time_limit(), pytest.raises(SimulationError, match=r"work budget of max_work = 5000000 pose-steps") as info:
         simulate_batch("4.20", _stiff_poses(n), t_final=0.54, reference="heating", xd0=100.0)
     assert time.perf_counter() - start < LIMIT_S
     res = info.value.result
@@ -770,3 +770,64 @@ def test_cli_sweep_refuses_bad_input_in_one_line(argv, needle, tmp_path):
     rc, out, err = run_cli(["sweep", *argv, "--out", str(tmp_path / "o.parquet"), "--serial"])
     assert_cli_contract(rc, out, err)
     assert rc == 2 and needle in err, (rc, err)
+
+
+# ----------------------------------------------------------------------------- second fuzzing pass (issue 16)
+
+def _math_law():
+    """A custom law written with plain math: it refuses arrays, so the simulators call it point by point."""
+    return custom_law(lambda t, r, g, d, p: (p["k"] * r * math.cos(g), 2.0 * g), params={"k": 1.0})
+
+
+def test_a_point_by_point_custom_law_is_priced_in_the_batch_budget():
+    """3,000 poses of a math-written law over 60 s ran for minutes; now its pose-steps count POINT_WORK
+    (at the default budget it ends in ~10-16 s; a tenth of it here)."""
+    from pputils.batch import MAX_WORK, POINT_WORK
+    q0s = np.random.default_rng(0).uniform(-2, 2, (3000, 3))
+    start = time.perf_counter()
+    with time_limit(), pytest.raises(SimulationError, match=rf"called once per point.*counts {POINT_WORK}") as info:
+        simulate_batch(_math_law(), q0s, t_final=60.0, max_work=MAX_WORK // 10)
+    assert info.value.result.n_work <= MAX_WORK // 10
+    assert time.perf_counter() - start < 1.0 + 12e-6 * MAX_WORK // 10
+
+
+def test_a_point_by_point_custom_law_is_priced_in_the_robot_budget():
+    from pputils.robot import simulate_robot_batch
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=r"called once per point"):
+        simulate_robot_batch(_math_law(), np.random.default_rng(0).uniform(-2, 2, (300, 3)), t_final=15.0)
+    assert time.perf_counter() - start < 2.0  # refused before the run
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda: simulate("3.16", Q0, method=0, t_final=0.2), "method must be one of"),         # TypeError before
+    (lambda: simulate("3.16", Q0, method=True, t_final=0.2), "method must be one of"),
+    (lambda: simulate(custom_law(lambda t, r, g, d, p: (r * math.cos(g), 2 * g + 0.1),     # TypeError before
+                                 bounds=lambda t, p: {"r": (np.zeros(3), np.ones(3))}), (-1.0, -1.0, 0.3)),
+     r"not broadcastable to the input shape \(\)"),
+    (lambda: simulate(custom_law(lambda t, r, g, d, p: (10 ** 400, 0.0)), Q0, t_final=0.2),  # OverflowError before
+     "too large for a float"),
+])
+def test_second_pass_inputs_are_refused_naming_them(call, match):
+    with time_limit(10.0), pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_second_pass_robot_and_study_inputs_are_refused_naming_them():
+    from pputils import sweep
+    from pputils.robot import Robot, run_work, simulate_robot
+    from pputils.verification import montecarlo as mc
+    cases = [
+        (lambda: simulate_robot("3.16", Q0, Robot(wheel_speed_max=10 ** 400)), "wheel_speed_max .* too large"),
+        (lambda: sweep.expand({"cases": [{"law": "3.16"}], "starts": {"n": 10 ** 400, "seed": 0}}), "MAX_POSES"),
+        (lambda: run_work(10.0, 0.0, 1), "dt = 0.0 must be a positive"),                 # ZeroDivisionError before
+        (lambda: Robot().with_(bogus=1), "unknown robot attribute"),                       # TypeError before
+        (lambda: Robot(tau="x").sampled, "tau must be a number"),                          # UFuncTypeError before
+        (lambda: mc.time_to_goal_map("3.16", n_grid=200), "MAP_MAX_POINTS"),               # minutes before
+        (lambda: mc.time_to_goal_map("3.16", n_grid=3, headings=0), "headings must be"),  # TypeError before
+        (lambda: mc.run_batch("3.16", None), "q0s must be"),                               # TypeError before
+        (lambda: mc.certify("3.16", 2, 0, bins="x"), "bins must be"),                      # TypeError before
+    ]
+    for call, match in cases:
+        with time_limit(10.0), pytest.raises(ValueError, match=match):
+            call()

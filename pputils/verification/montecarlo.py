@@ -42,7 +42,7 @@ from ..simulation import BoundViolation, SimulationError, _resolve_arguments, pr
 
 __all__ = ["BOUNDED", "POLAR", "GAIN_RANGES", "MAX_POSES", "MAX_DRAWS", "MIN_DRAWS", "DRAWS_PER_POSE",
            "draw_budget", "sample_poses", "sample_gains", "run_batch", "statistics",
-           "certify", "gain_study", "time_to_goal_map"]
+           "certify", "gain_study", "time_to_goal_map", "MAP_MAX_POINTS"]
 
 #: (law, reference) pairs whose law guarantees a bound, as certified on the Monte Carlo page
 #: (derived from the registry: :func:`pputils.laws.bounded_cases`)
@@ -275,15 +275,16 @@ def _batch_fallback(law: str, q0s: np.ndarray, reference=None, **params) -> dict
     return res
 
 
-def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: int = 1000, **params) -> dict:
+def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: int = 500, **params) -> dict:
     """Simulate every pose of ``q0s`` and return the per-pose arrays (fields of ``BatchResult``).
 
     Uses :func:`pputils.batch.simulate_batch` in chunks of ``chunk`` poses (or the slow
     fallback when that module is missing). Each pose is integrated with its own step, so the
-    chunk size does not change the numbers; 1,000 poses keep every chunk well inside the batch's
+    chunk size does not change the numbers; 500 poses keep every chunk well inside the batch's
     default work budget (:data:`pputils.batch.MAX_WORK`).
     """
     chunk = _count(chunk, "chunk", "poses per batch")
+    q0s = checks.poses(q0s, "q0s")
     try:
         from ..batch import simulate_batch
     except ImportError:  # pragma: no cover - only before pputils.batch exists
@@ -382,6 +383,12 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None
         the sampler's draw budget (see :func:`sample_poses`).
     """
     L, ref, _ = _check_arguments(law, reference, params, bounded=True)
+    if bins is not None:
+        reals = not isinstance(bins, (str, bytes)) and np.ndim(bins) == 1 and all(checks.is_real(b) for b in bins)
+        edges = np.asarray(bins, dtype=float) if reals else np.zeros(0)
+        if edges.size < 2 or not np.all(np.isfinite(edges)) or not np.all(np.diff(edges) > 0):
+            raise ValueError(f"bins must be at least 2 increasing finite histogram edges (s), got {bins!r}")
+        bins = edges
     q0s, acc = sample_poses(law, n, seed, reference, **params)
     res = run_batch(law, q0s, reference, **params)
     if bins is None:
@@ -419,16 +426,48 @@ def gain_study(law: str, reference: str | None, n_draws: int, poses_per_draw: in
     return out
 
 
+#: most grid points (n_grid**2 x headings) of one :func:`time_to_goal_map`, ~5.7 times the stored
+#: maps (21 x 21 x 4 = 1,764 points); each point is a feasibility check (~0.1 ms) and a batch run
+#: (1,000 poses of (3.13) took 1.8 s on 2 loaded cores), so ~20 s at the limit
+MAP_MAX_POINTS = 10_000
+
+
 def time_to_goal_map(law: str, n_grid: int = 25, headings=(0.0, 0.5 * np.pi, np.pi, -0.5 * np.pi),
                      box: float = 2.0, **params) -> dict:
     """Time to the goal over a grid of initial positions, for a few initial headings.
 
     Grid points that are infeasible for the law (or at the goal) get ``None``; so do
     points that never come within 0.01 of the goal in the law's default horizon.
+
+    Parameters
+    ----------
+    law : str
+        A polar (or any) law key.
+    n_grid : int
+        Grid points per side; ``n_grid**2 * len(headings)`` must be at most
+        :data:`MAP_MAX_POINTS`.
+    headings : sequence of float
+        Initial headings (rad), one map each.
+    box : float
+        Half-width of the square of initial positions (m).
+    **params
+        Law parameters.
+
+    Returns
+    -------
+    dict
+        ``law``, the grid ``x``, the ``headings`` and ``ttg``: per heading, the rows of times
+        to the goal (None where infeasible or not reached).
     """
     _check_arguments(law, None, params)
     n_grid = _count(n_grid, "n_grid", "grid points per side", cap=1000)
     box = checks.positive(box, "box")
+    if isinstance(headings, (str, bytes)) or not hasattr(headings, "__len__") or len(headings) == 0:
+        raise ValueError(f"headings must be a non-empty list of initial headings (rad), got {headings!r}")
+    headings = [checks.real(h, f"headings[{i}]") for i, h in enumerate(headings)]
+    if n_grid ** 2 * len(headings) > MAP_MAX_POINTS:
+        raise ValueError(f"n_grid = {n_grid} with {len(headings)} heading(s) is {n_grid ** 2 * len(headings)} grid "
+                         f"points, over MAP_MAX_POINTS = {MAP_MAX_POINTS}: use a coarser grid or fewer headings")
     xs = np.linspace(-box, box, n_grid)
     maps = {}
     for th in headings:
