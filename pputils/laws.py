@@ -359,7 +359,7 @@ def _pointwise(fn: Callable) -> Callable:
         return np.array([float(r) for r in results]).reshape(shape)
 
     wrapper._pointwise = True
-    wrapper.per_point = lambda: not state["arrays"]  # the batch simulators price such a law higher
+    wrapper.per_point = lambda: not state["arrays"]  # the last call went point by point: priced higher
     wrapper.__doc__ = fn.__doc__
     wrapper.__wrapped__ = fn
     return wrapper
@@ -523,18 +523,21 @@ def _custom_control(fn: Callable, key: str, family: str, params: Callable) -> Ca
         shape = _shape(t, *coords, *p.values())
         if not shape:
             return point(t, coords, p)
-        if state["arrays"]:
-            try:
-                with np.errstate(all="ignore"):
-                    return _control_output(fn(t, *coords, p), shape, key, returns)
-            except Exception:  # noqa: BLE001 (a float-only function fails in many ways on arrays)
-                state["arrays"] = False
+        # arrays first at every call (not remembered across calls, so that a run does not depend on
+        # the runs before it); ``state`` says how the last call went, for the budgets' price
+        try:
+            with np.errstate(all="ignore"):
+                out = _control_output(fn(t, *coords, p), shape, key, returns)
+            state["arrays"] = True
+            return out
+        except Exception:  # noqa: BLE001 (a float-only function fails in many ways on arrays)
+            state["arrays"] = False
         results = [point(_at(t, i, shape), tuple(_at(c, i, shape) for c in coords), _point_params(p, i, shape))
                    for i in np.ndindex(shape)]
         return tuple(np.array([r[k] for r in results], dtype=float).reshape(shape) for k in (0, 1))
 
     wrapper._pointwise = True
-    wrapper.per_point = lambda: not state["arrays"]  # the batch simulators price such a law higher
+    wrapper.per_point = lambda: not state["arrays"]  # the last call went point by point: priced higher
     wrapper.__doc__ = fn.__doc__
     wrapper.__wrapped__ = fn
     return wrapper

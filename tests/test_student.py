@@ -405,7 +405,8 @@ def test_custom_law_math_errors_stop_every_simulator_alike(fn):
     with pytest.raises(pputils.SimulationError) as info:
         simulate(law, Q0, t_final=2.0)
     assert 0.4 < info.value.t <= 0.6 and info.value.result is not None
-    assert list(simulate_batch(law, [Q0, (1.0, 0.5, 0.3)], t_final=2.0).status) == ["failed", "failed"]
+    # (-1, 0.5, 0.3): from (1, 0.5, 0.3) this law is stiff before t = 0.5 and spends the batch budget
+    assert list(simulate_batch(law, [Q0, (-1.0, 0.5, 0.3)], t_final=2.0).status) == ["failed", "failed"]
     assert simulate_robot(law, Q0, t_final=2.0).status == "failed"
 
 
@@ -454,3 +455,13 @@ def test_custom_law_bounds_coordinates_per_family():
     law = custom_law(_pol, params={"k": 1.0}, bounds=lambda t, p: {"r": (0.0, 9.0)} if p["k"] > 0 else None)
     with pytest.raises(ValueError, match=r"but it returned None"):
         simulate(law, Q0, k=-1.0)
+
+
+def test_a_custom_law_run_does_not_depend_on_the_runs_before_it():
+    """The array-or-point choice is made at every call, not remembered: same input, same output."""
+    from pputils.batch import simulate_batch
+    law = custom_law(lambda t, r, g, d, p: ((-r if t > 0.2 else -0.5 * r), -g))  # `t > 0.2` refuses 2+ poses
+    first = simulate_batch(law, [Q0], t_final=0.6)
+    simulate_batch(law, [Q0, (-1.0, 0.5, 0.3)], t_final=0.6)  # this one goes point by point
+    again = simulate_batch(law, [Q0], t_final=0.6)
+    assert np.array_equal(first.final_state, again.final_state) and first.n_work == again.n_work
