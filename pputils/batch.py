@@ -510,10 +510,8 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     params = checks.params(params, f"(law {law.key})")
     if on_violation not in ("raise", "return"):
         raise ValueError(f"on_violation must be 'raise' or 'return', got {on_violation!r}")
-    for value, name, unit in ((max_steps, "max_steps", "iterations of the stepping loop"),
-                              (max_work, "max_work", "pose-steps")):
-        if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value > 0):
-            raise ValueError(f"{name} = {value!r} must be a positive integer ({unit})")
+    max_steps = checks.count(max_steps, "max_steps", "iterations of the stepping loop")
+    max_work = checks.count(max_work, "max_work", "pose-steps")
     setups = _prepare_all(law, q0s, goal, reference, t_final, params)
     checks.sample_count(setups[0].t_final, dt, limit=checks.BATCH_MAX_SAMPLES, why="run time")
     t_end = setups[0].t_final

@@ -34,7 +34,7 @@ from typing import Any, Mapping
 import numpy as np
 
 __all__ = ["MAX_SAMPLES", "MIN_T_FINAL", "BATCH_MAX_SAMPLES", "EVENT_LOOP_MAX", "is_real", "real", "positive", "optional_positive", "pose", "poses", "params",
-           "sample_count", "nonnegative", "event_loop", "options", "law_key"]
+           "sample_count", "nonnegative", "event_loop", "options", "law_key", "count"]
 
 #: largest number of output samples (t_final / dt + 1) that one run may produce; a
 #: :class:`~pputils.SimulationResult` holds about 20 float arrays of that length, so
@@ -469,3 +469,49 @@ def law_key(value: Any) -> str:
     if not isinstance(value, str):
         raise ValueError(f"a law key must be a string such as '4.20', got {value!r} ({type(value).__name__})")
     return value
+
+
+def count(value: Any, name: str, what: str, *, zero: bool = False, cap: int | None = None) -> int:
+    """``value`` as an int, or ``ValueError`` naming ``name`` unless it is a positive (or, with
+    ``zero``, non-negative) integer, at most ``cap``; booleans and floats are not counts.
+
+    Parameters
+    ----------
+    value : object
+        The argument to check.
+    name : str
+        Its name, used in the message.
+    what : str
+        What it counts, used in the message (``"pose-steps"``).
+    zero : bool
+        Accept 0 (a seed, say).
+    cap : int, optional
+        Largest value accepted.
+
+    Returns
+    -------
+    int
+        ``int(value)``.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not an integer in range.
+
+    Examples
+    --------
+    >>> count(3, "n", "poses")
+    3
+    >>> count(1.5, "n", "poses")
+    Traceback (most recent call last):
+        ...
+    ValueError: n = 1.5 must be a positive integer (poses), got a float
+    """
+    kind = "non-negative" if zero else "positive"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} = {value!r} must be a {kind} integer ({what}), got a {type(value).__name__}")
+    if not (value >= 0 if zero else value > 0):
+        raise ValueError(f"{name} = {value!r} must be a {kind} integer ({what})")
+    if cap is not None and value > cap:
+        raise ValueError(f"{name} = {value!r} is over the limit of {cap:,} ({what})")
+    return int(value)

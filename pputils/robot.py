@@ -237,8 +237,7 @@ def check_robot(robot: Robot, dt: float, n: int | None = None) -> None:
         raise ValueError(f"robot parameter delay = {robot.delay!r} is too long for the step dt = {dt:g}")
     if np.any(np.abs(d - np.round(d)) > 1e-6):
         raise ValueError(f"robot parameter delay = {robot.delay!r} must be a whole multiple of the step dt = {dt:g}")
-    if not (isinstance(robot.seed, (int, np.integer)) and not isinstance(robot.seed, bool) and robot.seed >= 0):
-        raise ValueError(f"robot parameter seed must be a non-negative integer, got {robot.seed!r}")
+    checks.count(robot.seed, "robot parameter seed", "seed of the noise generator", zero=True)
 
 
 def _check_horizon(robot: Robot, t_final: float) -> None:
@@ -553,8 +552,7 @@ def _check_work(t_final: float, dt: float, n: int, max_work, price: int = 1) -> 
     ``price``: pose-steps one pose-step costs (:data:`pputils.batch.POINT_WORK` for a custom law
     called once per point).
     """
-    if not (isinstance(max_work, (int, np.integer)) and not isinstance(max_work, bool) and max_work > 0):
-        raise ValueError(f"max_work = {max_work!r} must be a positive integer (pose-steps)")
+    checks.count(max_work, "max_work", "pose-steps")
     if not t_final / dt < 2.0 ** 62 or run_work(t_final, dt, price * n) > max_work:
         steps = t_final / dt
         work = steps * (LOOP_WORK + price * n)

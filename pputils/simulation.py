@@ -1009,8 +1009,7 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     method = chosen[0] if method is None else method
     rtol = chosen[1] if rtol is None else rtol
     atol = chosen[2] if atol is None else atol
-    if not (isinstance(max_evals, (int, np.integer)) and not isinstance(max_evals, bool) and max_evals > 0):
-        raise ValueError(f"max_evals = {max_evals!r} must be a positive integer (right-hand-side evaluations)")
+    max_evals = checks.count(max_evals, "max_evals", "right-hand-side evaluations")
     f = _rhs(s)
     if not np.all(np.isfinite(f(0.0, s.y0.copy()))):
         raise SimulationError(f"law {s.law.key} gives a non-finite input at t = 0 from q0 = {s.q0}", 0.0)

@@ -134,20 +134,15 @@ def _check_spec(spec: dict, max_work=None) -> dict:
     extra = sorted(set(map(str, starts)) - {"n", "seed", "box", "poses"})
     if extra:
         raise ValueError(f"unknown key(s) {', '.join(extra)} in starts; known: n, seed, box, poses")
-    if "seed" in starts and not (_count(starts["seed"]) or _is_zero(starts["seed"])):
-        raise ValueError(f"starts.seed = {starts['seed']!r} must be a non-negative integer")
+    if "seed" in starts:
+        checks.count(starts["seed"], "starts.seed", "seed of the random starts", zero=True)
     if "box" in starts:
         checks.positive(starts["box"], "starts.box")
-    chunk = spec.get("chunk", CHUNK)
-    if not _count(chunk):
-        raise ValueError(f"chunk = {chunk!r} must be a positive integer (robot combinations per task)")
-    seed = spec.get("seed", 0)
-    if not (_count(seed) or _is_zero(seed)):
-        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+    chunk = checks.count(spec.get("chunk", CHUNK), "chunk", "robot combinations per task")
+    seed = checks.count(spec.get("seed", 0), "seed", "noise seed of the first task", zero=True)
     if max_work is None:
         max_work = spec.get("max_work", SWEEP_MAX_WORK)
-    if not _count(max_work):
-        raise ValueError(f"max_work = {max_work!r} must be a positive integer (total pose-steps of the sweep)")
+    max_work = checks.count(max_work, "max_work", "total pose-steps of the sweep")
     study = spec.get("study", "")
     if not isinstance(study, str):
         raise ValueError(f"study = {study!r} must be a string (the name stored in every row)")
@@ -232,10 +227,6 @@ def _check_setting(where: str, name: str, value):
                          f" (got a {type(value).__name__})")
     checks.real(value, where)
     return value
-
-
-def _is_zero(value) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value == 0
 
 
 def _count(value) -> bool:
@@ -527,9 +518,9 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, *, chunk:
     its own step, so a pose's result does not depend on the chunk it is in; the tests check
     the equality). Returns the certification dict plus ``"dask"``: mode, workers, wall time.
     """
-    from .verification.montecarlo import _check_arguments, _count, _r, sample_poses, statistics
+    from .verification.montecarlo import _check_arguments, _r, sample_poses, statistics
     L, ref, _ = _check_arguments(law, reference, params, bounded=True)
-    chunk = _count(chunk, "chunk", "poses per Dask task")
+    chunk = checks.count(chunk, "chunk", "poses per Dask task")
     q0s, acc = sample_poses(law, n, seed, reference, **params)
     items = [(law, q0s[i:i + chunk].tolist(), reference, params) for i in range(0, len(q0s), chunk)]
     t0 = time.perf_counter()

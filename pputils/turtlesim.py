@@ -195,7 +195,7 @@ class UnicycleVelocity:
 
     def __init__(self, law: str, start=CENTER, goal=(9.0, 9.0, 0.0), reference: str | None = None,
                  goal_tol: float = 1e-3, r_stop: float = 1e-3, *, q0=None, **params):
-        start, goal = checks.pose(_pose(q0, start), "start" if q0 is None else "q0"), checks.pose(goal, "goal")
+        start, goal = _pose(q0, start), checks.pose(goal, "goal")
         goal_tol, r_stop = checks.nonnegative(goal_tol, "goal_tol"), checks.nonnegative(r_stop, "r_stop")
         self.setup = prepare(law, start, goal, reference, None, **checks.params(params))
         self.r_stop = r_stop if "singular" in FAMILIES[self.setup.law.family].events else 0.0

@@ -97,19 +97,6 @@ def draw_budget(n: int) -> int:
     return min(MAX_DRAWS, MIN_DRAWS + DRAWS_PER_POSE * int(n))
 
 
-def _count(value, name: str, what: str, *, zero: bool = False, cap: int | None = None) -> int:
-    """``value`` as an int, or ``ValueError`` naming ``name`` unless it is a positive (or, with
-    ``zero``, non-negative) integer, at most ``cap``; booleans and floats are not counts."""
-    kind = "non-negative" if zero else "positive"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} = {value!r} must be a {kind} integer ({what}), got a {type(value).__name__}")
-    if not (value >= 0 if zero else value > 0):
-        raise ValueError(f"{name} = {value!r} must be a {kind} integer ({what})")
-    if cap is not None and value > cap:
-        raise ValueError(f"{name} = {value!r} is over the limit of {cap:,} ({what})")
-    return int(value)
-
-
 def _check_arguments(law, reference, params: dict, *, bounded: bool = False) -> tuple:
     """The law, its reference and the parameters checked once, before any draw: (Law, reference, params)."""
     L, reference, _ = _resolve_arguments(law, reference, params)
@@ -169,8 +156,8 @@ def sample_poses(law: str, n: int, seed: int, reference: str | None = None, box:
         ``n`` feasible poses (the message gives the draws, the accepted poses and the reasons).
     """
     law_obj, reference, params = _check_arguments(law, reference, params)
-    n = _count(n, "n", "number of poses", cap=MAX_POSES)
-    seed = _count(seed, "seed", "seed of the random poses", zero=True)
+    n = checks.count(n, "n", "number of poses", cap=MAX_POSES)
+    seed = checks.count(seed, "seed", "seed of the random poses", zero=True)
     box = checks.positive(box, "box")
     r_min = checks.nonnegative(r_min, "r_min")
     if not r_min < box:
@@ -230,8 +217,8 @@ def sample_gains(law: str, reference: str | None, n: int, seed: int) -> list[dic
     if not known:
         raise ValueError(f"no gain ranges for law {law!r} with reference {reference!r}; known: "
                          f"{', '.join(f'{k}/{r}' if r else k for k, r in GAIN_RANGES)}")
-    n = _count(n, "n", "parameter draws", cap=MAX_POSES)
-    seed = _count(seed, "seed", "seed of the draws", zero=True)
+    n = checks.count(n, "n", "parameter draws", cap=MAX_POSES)
+    seed = checks.count(seed, "seed", "seed of the draws", zero=True)
     rng = np.random.default_rng(seed)
     ranges = GAIN_RANGES[(law, reference)]
     out = []
@@ -283,7 +270,7 @@ def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: in
     chunk size does not change the numbers; 500 poses keep every chunk well inside the batch's
     default work budget (:data:`pputils.batch.MAX_WORK`).
     """
-    chunk = _count(chunk, "chunk", "poses per batch")
+    chunk = checks.count(chunk, "chunk", "poses per batch")
     q0s = checks.poses(q0s, "q0s")
     try:
         from ..batch import simulate_batch
@@ -405,8 +392,8 @@ def gain_study(law: str, reference: str | None, n_draws: int, poses_per_draw: in
     violating draw (if any).
     """
     _check_arguments(law, reference, {})
-    n_draws = _count(n_draws, "n_draws", "parameter draws")
-    poses_per_draw = _count(poses_per_draw, "poses_per_draw", "poses per parameter draw", cap=MAX_POSES)
+    n_draws = checks.count(n_draws, "n_draws", "parameter draws")
+    poses_per_draw = checks.count(poses_per_draw, "poses_per_draw", "poses per parameter draw", cap=MAX_POSES)
     parts, poses, bad = [], [], None
     for j, p in enumerate(sample_gains(law, reference, n_draws, seed)):
         q0s, _ = sample_poses(law, poses_per_draw, seed + 1 + j, reference, **p)
@@ -460,7 +447,7 @@ def time_to_goal_map(law: str, n_grid: int = 25, headings=(0.0, 0.5 * np.pi, np.
         to the goal (None where infeasible or not reached).
     """
     _check_arguments(law, None, params)
-    n_grid = _count(n_grid, "n_grid", "grid points per side", cap=1000)
+    n_grid = checks.count(n_grid, "n_grid", "grid points per side", cap=1000)
     box = checks.positive(box, "box")
     if isinstance(headings, (str, bytes)) or not hasattr(headings, "__len__") or len(headings) == 0:
         raise ValueError(f"headings must be a non-empty list of initial headings (rad), got {headings!r}")
