@@ -21,7 +21,7 @@ def plain_rhs(s: Setup) -> Callable:
     """dy/dt of the closed loop (2.1) + law, state = goal-frame pose and the law's own states.
 
     The law's coordinates and inputs come from its family's row of
-    :data:`pputils.simulation.FAMILIES`, on the numpy path (``scalar=False``); no events, no checks.
+    :data:`pputils.families.FAMILIES`, on the numpy path (``scalar=False``); no events, no checks.
     """
     evaluate = FAMILIES[s.law.family].evaluate
 

@@ -74,7 +74,7 @@ def median_time(fn, repeats: int) -> tuple[float, object]:
 
 
 def cases() -> list[tuple[str, str | None]]:
-    return pputils.laws.cases()
+    return pputils.registry.cases()
 
 
 # ----------------------------------------------------------------------------- sections
@@ -176,7 +176,7 @@ def poses(key: str, ref, n: int, seed: int = 0) -> np.ndarray:
 
 
 def bench_batch(laws, sizes=(1, 100, 10_000), t_final: float = 20.0) -> list[dict]:
-    from pputils.batch import simulate_batch
+    from pputils.verification.batch import simulate_batch
     rows = []
     for key, ref in laws:
         for n in sizes:

@@ -23,7 +23,7 @@ import warnings
 
 import numpy as np
 
-from .laws import LAWS, get_law
+from .registry import LAWS, get_law
 from .simulation import SimulationError, simulate
 
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
@@ -212,7 +212,7 @@ def _params_command(args) -> int:
     return 0
 
 
-# ----------------------------------------------------------------------------- sweep (pputils.sweep, Dask)
+# ----------------------------------------------------------------------------- sweep (pputils.beyond.sweep, Dask)
 
 def _grid_values(text: str) -> tuple[str, list]:
     """NAME=V1,V2,... for ``sweep --grid``; ``none`` or ``off`` switches the effect off (null in a spec)."""
@@ -225,14 +225,14 @@ def _grid_values(text: str) -> tuple[str, list]:
 
 def _add_sweep_parser(sub) -> None:
     sw = sub.add_parser("sweep", help="run a grid / Monte Carlo sweep on the robot model (Dask), write Parquet")
-    sw.add_argument("--spec", metavar="FILE", help="sweep spec as JSON (see pputils.sweep); else --law ...")
+    sw.add_argument("--spec", metavar="FILE", help="sweep spec as JSON (see pputils.beyond.sweep); else --law ...")
     sw.add_argument("--law", help=f"law key (with --grid/--set instead of --spec): {', '.join(LAWS)}")
     sw.add_argument("--reference", choices=("heating", "oscillator"),
                     help="desired-velocity generator of a chapter-4 law (default: heating)")
     sw.add_argument("--set", dest="params", action="append", type=_assignment, default=[], metavar="NAME=VALUE",
                     help="fixed law parameter")
     sw.add_argument("--robot", dest="robot", action="append", type=_assignment, default=[], metavar="NAME=VALUE",
-                    help="fixed robot attribute (pputils.robot.Robot), e.g. control_period=0.01")
+                    help="fixed robot attribute (pputils.beyond.robot.Robot), e.g. control_period=0.01")
     sw.add_argument("--grid", action="append", type=_grid_values, default=[], metavar="NAME=V1,V2",
                     help="swept robot attribute or law parameter; none (or off) switches a robot effect off: no "
                          "limit for wheel_speed_max, omega_max, accel_max, speed_scale, continuous control for "
@@ -249,7 +249,7 @@ def _add_sweep_parser(sub) -> None:
     sw.add_argument("--serial", action="store_true", help="no Dask: run in this process")
     sw.add_argument("--max-work", type=int, default=None, metavar="POSE_STEPS",
                     help="budget of the whole sweep in pose-steps, checked before it runs (default: "
-                         "pputils.sweep.SWEEP_MAX_WORK = 5.1e8, ~4 min on 2 cores)")
+                         "pputils.beyond.sweep.SWEEP_MAX_WORK = 5.1e8, ~4 min on 2 cores)")
 
 
 def _sweep_spec(args) -> dict:
@@ -269,7 +269,7 @@ def _sweep_spec(args) -> dict:
 
 
 def _sweep_main(args) -> int:
-    from . import sweep  # Dask and pyarrow only when needed
+    from .beyond import sweep  # Dask and pyarrow only when needed
     try:
         spec = _sweep_spec(args)
         table, meta = sweep.run_sweep(spec, scheduler=args.scheduler, workers=args.workers, serial=args.serial,
@@ -283,6 +283,15 @@ def _sweep_main(args) -> int:
 
 
 def write_csv(res, path: str) -> None:
+    """Write a run's trajectory as CSV (10 significant digits).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run.
+    path : str
+        The file to write.
+    """
     names = ["t", "x", "y", "theta", "v", "omega", *res.coords]
     cols = [res.t, res.x, res.y, res.theta, res.v, res.omega, *res.coords.values()]
     with open(path, "w", newline="") as fh:

@@ -1,17 +1,26 @@
-"""Prescribed-performance functions and error transformations (thesis section 2.2).
+"""Prescribed-performance functions, error transformations (thesis section 2.2) and 0/0 limits.
 
-Everything here is a plain function of numpy arrays (or floats), so the same
-code serves one simulation and a batch of thousands. Plain floats take a scalar path
-through :mod:`math` (a numpy ufunc on a Python float costs ~0.5-1 us, math ~50 ns), with
-the same value to within rounding.
+Parameters
+----------
+t : float or ndarray
+    Time (s).
+rho0, rho_inf, l : float
+    The performance function rho(t) = (rho0 - rho_inf) exp(-l t) + rho_inf (2.2), rho0 > rho_inf > 0, l > 0.
+e, ehat, e0 : float or ndarray
+    An error, the modulated error e/rho (2.3), the error at t = 0.
+rho_t, rho : float or ndarray
+    The value rho(t) > 0 of a performance function.
+M : float
+    The bound on the side opposite to e(0) is -M rho(t) (or M rho(t)), 0 < M <= 1 (2.2).
+positive : bool
+    The branch of (2.6): True for e(0) >= 0, False for e(0) <= 0.
+x : float or ndarray
+    The argument (rad) of a ratio that is 0/0 at x = 0.
 
-Notation (thesis symbols -> names used here)
-
-* ``rho(t)``      performance function rho(t) = (rho0 - rho_inf) exp(-l t) + rho_inf
-* ``alpha(t)``    alpha = -rho_dot / rho, (2.5)
-* ``ehat``        modulated error e / rho, (2.3)
-* ``T_a``, ``T_b`` the two transformations of (2.6), for both signs of e(0)
-* ``J``           J_T = (dT/d ehat) / rho, (2.5)
+Every function is elementwise: floats take a scalar path through :mod:`math` (the simulator
+calls them thousands of times per run), arrays go through numpy, with the same values to
+within rounding. They do not check their arguments: the laws' entries check parameter ranges
+once, before a run (:mod:`pputils.checks`).
 """
 from __future__ import annotations
 
@@ -19,26 +28,10 @@ import math
 
 import numpy as np
 
-from . import checks
-
 ArrayLike = float | np.ndarray
 
-__all__ = [
-    "check_performance",
-    "check_M",
-    "rho",
-    "rho_dot",
-    "rho_ddot",
-    "alpha",
-    "alpha_dot",
-    "bounds",
-    "T_a",
-    "T_b",
-    "dT",
-    "jacobian",
-    "eps_over_e",
-    "E_limit",
-]
+__all__ = ["rho", "rho_dot", "rho_ddot", "alpha", "alpha_dot", "bounds", "T_a", "T_b", "dT", "jacobian", "eps_over_e",
+           "E_limit", "sin_over", "sincos_over", "sin2_over", "sin_ratio"]
 
 
 def _exp(x: ArrayLike) -> ArrayLike:
@@ -51,56 +44,8 @@ def _log1p(x: ArrayLike) -> ArrayLike:
     return np.log1p(x)
 
 
-def check_performance(rho0: float, rho_inf: float, l: float, *, suffix: str = "", eq: str = "(2.2)") -> None:
-    """Raise ``ValueError`` unless rho0 > rho_inf > 0 and l > 0 (all finite).
-
-    ``suffix`` is appended to the parameter names in the message (``_r``, ``_g``).
-
-    Parameters
-    ----------
-    rho0, rho_inf, l : float
-        The parameters of rho(t) (2.2).
-    suffix : str
-        Appended to the names in the message.
-    eq : str
-        Equation cited in the message.
-
-    Raises
-    ------
-    ValueError
-        If a value is not a finite real number, or rho0 > rho_inf > 0, l > 0 fails.
-
-    Examples
-    --------
-    >>> check_performance(1.0, 2.0, 1.0, suffix="_r")
-    Traceback (most recent call last):
-        ...
-    ValueError: rho0_r = 1 must be > rho_inf_r = 2: rho(t) must decrease (2.2)
-    """
-    names = (f"rho0{suffix}", f"rho_inf{suffix}", f"l{suffix}")
-    rho0, rho_inf, l = (checks.real(value, name, eq=eq) for name, value in zip(names, (rho0, rho_inf, l)))
-    if not rho_inf > 0:
-        raise ValueError(f"{names[1]} = {rho_inf:g} must be > 0: rho(t) must stay strictly positive {eq}")
-    if not rho0 > rho_inf:
-        raise ValueError(f"{names[0]} = {rho0:g} must be > {names[1]} = {rho_inf:g}: rho(t) must decrease {eq}")
-    if not l > 0:
-        raise ValueError(f"{names[2]} = {l:g} must be > 0: the decay rate of rho(t) {eq}")
-
-
 def rho(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
-    """Performance function rho(t) = (rho0 - rho_inf) exp(-l t) + rho_inf (section 2.2, (3.11)).
-
-    Parameters
-    ----------
-    t : float or ndarray
-        Time (s).
-    rho0, rho_inf, l : float
-        rho(0), its limit rho_inf (0 < rho_inf < rho0) and the decay rate l > 0 of (2.2).
-
-    Returns
-    -------
-    float or ndarray
-        rho(t).
+    """Performance function rho(t) = (rho0 - rho_inf) exp(-l t) + rho_inf (2.2), (3.11).
 
     Examples
     --------
@@ -111,100 +56,31 @@ def rho(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
 
 
 def rho_dot(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
-    """Time derivative of :func:`rho`.
-
-    Parameters
-    ----------
-    t : float or ndarray
-        Time (s).
-    rho0, rho_inf, l : float
-        rho(0), its limit rho_inf (0 < rho_inf < rho0) and the decay rate l > 0 of (2.2).
-
-    Returns
-    -------
-    float or ndarray
-        rho'(t) < 0.
-    """
+    """rho'(t) < 0."""
     return -l * (rho0 - rho_inf) * _exp(-l * t)
 
 
 def rho_ddot(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
-    """Second time derivative of :func:`rho`.
-
-    Parameters
-    ----------
-    t : float or ndarray
-        Time (s).
-    rho0, rho_inf, l : float
-        rho(0), its limit rho_inf (0 < rho_inf < rho0) and the decay rate l > 0 of (2.2).
-
-    Returns
-    -------
-    float or ndarray
-        rho''(t) > 0.
-    """
+    """rho''(t) > 0."""
     return l * l * (rho0 - rho_inf) * _exp(-l * t)
 
 
 def alpha(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
-    """alpha(t) = -rho_dot(t) / rho(t) > 0, which tends to 0 (below (2.5)).
-
-    Parameters
-    ----------
-    t : float or ndarray
-        Time (s).
-    rho0, rho_inf, l : float
-        rho(0), its limit rho_inf (0 < rho_inf < rho0) and the decay rate l > 0 of (2.2).
-
-    Returns
-    -------
-    float or ndarray
-        alpha(t).
-    """
+    """alpha(t) = -rho'(t)/rho(t) > 0, tending to 0 (below (2.5))."""
     return -rho_dot(t, rho0, rho_inf, l) / rho(t, rho0, rho_inf, l)
 
 
 def alpha_dot(t: ArrayLike, rho0: float, rho_inf: float, l: float) -> ArrayLike:
-    """Time derivative of alpha: -rho_ddot/rho + alpha**2 (needed by the DFL law (2.19)).
-
-    Parameters
-    ----------
-    t : float or ndarray
-        Time (s).
-    rho0, rho_inf, l : float
-        rho(0), its limit rho_inf (0 < rho_inf < rho0) and the decay rate l > 0 of (2.2).
-
-    Returns
-    -------
-    float or ndarray
-        alpha'(t).
-    """
+    """alpha'(t) = -rho''/rho + alpha^2 (needed by the DFL law (2.19))."""
     r = rho(t, rho0, rho_inf, l)
     a = -rho_dot(t, rho0, rho_inf, l) / r
     return -rho_ddot(t, rho0, rho_inf, l) / r + a * a
 
 
 def bounds(t: ArrayLike, rho0: float, rho_inf: float, l: float, M: float, e0: float) -> tuple[ArrayLike, ArrayLike]:
-    """Lower and upper performance bounds of (2.2) at time ``t``.
+    """(lower, upper) bound of (2.2): (-M rho, rho) for e(0) >= 0, (-rho, M rho) for e(0) < 0.
 
-    For e(0) >= 0 the error must stay in (-M rho, rho); for e(0) < 0 in (-rho, M rho).
-    The thesis lists e(0) = 0 under both cases; here e(0) = 0 takes the first one.
-
-    Parameters
-    ----------
-    t : float or ndarray
-        Time (s).
-    rho0, rho_inf, l : float
-        rho(0), its limit rho_inf (0 < rho_inf < rho0) and the decay rate l > 0 of (2.2).
-    M : float
-        The factor 0 <= M <= 1 of the bound on the opposite side (2.2).
-    e0 : float
-        The error at t = 0 (its sign picks the case).
-
-    Returns
-    -------
-    tuple
-        (lower, upper).
+    The thesis lists e(0) = 0 under both cases; here it takes the first.
     """
     r = rho(t, rho0, rho_inf, l)
     if e0 >= 0:
@@ -212,160 +88,47 @@ def bounds(t: ArrayLike, rho0: float, rho_inf: float, l: float, M: float, e0: fl
     return -r, M * r
 
 
-def check_M(M: float, name: str = "M") -> None:
-    """Raise ``ValueError`` unless 0 < M <= 1 (finite): the condition of (2.2) under which T_b of (2.6) exists.
-
-    The one definition of this check; ``name`` is the parameter's public name (``M``, ``M_r``).
-
-    Parameters
-    ----------
-    M : float
-        The factor M of (2.2) (dimensionless): the bound on the side opposite to e(0) is
-        -M rho(t) (or M rho(t)). A value that is not a real number also raises ``ValueError``.
-    name : str, optional
-        The parameter's name in the error message; default ``"M"``.
-
-    Returns
-    -------
-    None
-        Returns nothing when 0 < M <= 1.
-    """
-    try:
-        ok = math.isfinite(M) and 0 < M <= 1
-    except TypeError:
-        raise ValueError(f"{name} = {M!r} must be a real number with 0 < {name} <= 1 (2.2)") from None
-    if not ok:
-        raise ValueError(f"{name} = {float(M)!r} must satisfy 0 < {name} <= 1 (2.2); "
-                         f"T_b of (2.6) is undefined at {name} = 0")
-
-
-def _check_M(M: float, kind: str) -> None:
-    try:
-        0 <= M <= 1
-    except TypeError:  # not a number; a try costs nothing on this hot path
-        raise ValueError(f"M = {M!r} must be a real number with {'0 <' if kind == 'b' else '0 <='} M <= 1 (2.6)") \
-            from None
-    if kind == "b":
-        check_M(M)
-    if kind == "a" and not (0 <= M <= 1):
-        raise ValueError(f"M = {M:g} must satisfy 0 <= M <= 1 (2.2)")
-
-
 def T_a(ehat: ArrayLike, M: float, positive: bool = True) -> ArrayLike:
-    """Transformation T_a of (2.6).
+    """Transformation T_a of (2.6), on ehat in (-M, 1) (``positive``) or (-1, M).
 
-    ``positive=True`` is the branch for e(0) >= 0, defined on ehat in (-M, 1);
-    ``positive=False`` the branch for e(0) <= 0, defined on (-1, M).
-    T_a(0) = ln M, so for M != 0 the ratio eps/e is unbounded at e = 0 (section 2.2).
-
-    Parameters
-    ----------
-    ehat : float or ndarray
-        Modulated error e / rho (2.3).
-    M : float
-        The factor M of (2.2).
-    positive : bool
-        Branch: True for e(0) >= 0, False for e(0) <= 0.
-
-    Returns
-    -------
-    float or ndarray
-        The transformed error eps.
-
-    Raises
-    ------
-    ValueError
-        Unless 0 <= M <= 1.
+    T_a(0) = ln M, so eps/e is unbounded at e = 0 (section 2.2): the laws use T_b.
     """
-    _check_M(M, "a")
     if positive:
         return np.log((M + ehat) / (1.0 - ehat))
     return np.log((1.0 + ehat) / (M - ehat))
 
 
 def T_b(ehat: ArrayLike, M: float, positive: bool = True) -> ArrayLike:
-    """Transformation T_b of (2.6); T_b(0) = 0.
-
-    Written with ``log1p`` so that it is accurate near ehat = 0:
-    branch e(0) >= 0: ln((M + ehat) / (M (1 - ehat))) = log1p(ehat/M) - log1p(-ehat);
-    branch e(0) <= 0: ln(M (1 + ehat) / (M - ehat)) = log1p(ehat) - log1p(-ehat/M).
-
-    Parameters
-    ----------
-    ehat : float or ndarray
-        Modulated error e / rho (2.3).
-    M : float
-        The factor M of (2.2).
-    positive : bool
-        Branch: True for e(0) >= 0, False for e(0) <= 0.
-
-    Returns
-    -------
-    float or ndarray
-        The transformed error eps.
-
-    Raises
-    ------
-    ValueError
-        Unless 0 < M <= 1.
+    """Transformation T_b of (2.6), T_b(0) = 0, written with ``log1p`` to stay accurate near 0.
 
     Examples
     --------
     >>> T_b(0.0, 0.5)
     0.0
     """
-    _check_M(M, "b")
     if positive:
         return _log1p(ehat / M) - _log1p(-ehat)
     return _log1p(ehat) - _log1p(-ehat / M)
 
 
 def dT(ehat: ArrayLike, M: float, positive: bool = True) -> ArrayLike:
-    """dT/d ehat, the same for T_a and T_b (they differ by the constant ln M).
-
-    Parameters
-    ----------
-    ehat : float or ndarray
-        Modulated error e / rho (2.3).
-    M : float
-        The factor M of (2.2).
-    positive : bool
-        Branch: True for e(0) >= 0, False for e(0) <= 0.
-
-    Returns
-    -------
-    float or ndarray
-        dT/d ehat > 0 on the performance domain.
-    """
+    """dT/dehat, the same for T_a and T_b (they differ by the constant ln M)."""
     if positive:
         return 1.0 / (M + ehat) + 1.0 / (1.0 - ehat)
     return 1.0 / (1.0 + ehat) + 1.0 / (M - ehat)
 
 
 def jacobian(ehat: ArrayLike, rho_t: ArrayLike, M: float, positive: bool = True) -> ArrayLike:
-    """J_T = (dT/d ehat) / rho of (2.5); strictly positive on the performance domain.
-
-    Parameters
-    ----------
-    ehat : float or ndarray
-        Modulated error e / rho (2.3).
-    rho_t : float or ndarray
-        rho(t).
-    M : float
-        The factor M of (2.2).
-    positive : bool
-        Branch: True for e(0) >= 0, False for e(0) <= 0.
-
-    Returns
-    -------
-    float or ndarray
-        J_T.
-    """
+    """J_T = (dT/dehat) / rho of (2.5), strictly positive on the performance domain."""
     return dT(ehat, M, positive) / rho_t
 
 
+# ----------------------------------------------------------------------------- 0/0 ratios
+# Each ratio below is 0/0 at a singular point of a law and is evaluated through its limit:
+# arrays with numpy.sinc (exactly 1 at 0), floats with a series below 1e-8 (exact in doubles).
+
 def _log1p_over(x: ArrayLike) -> ArrayLike:
-    """log1p(x)/x with its limit 1 - x/2 + x**2/3 used for |x| < 1e-6."""
+    """log1p(x)/x, with 1 - x/2 + x^2/3 for |x| < 1e-6."""
     if isinstance(x, float):
         return 1.0 - x / 2.0 + x * x / 3.0 if abs(x) < 1e-6 else _log1p(x) / x
     x = np.asarray(x, dtype=float)
@@ -375,26 +138,7 @@ def _log1p_over(x: ArrayLike) -> ArrayLike:
 
 
 def eps_over_e(e: ArrayLike, rho_t: ArrayLike, M: float, positive: bool = True) -> ArrayLike:
-    """The ratio eps/e = T_b(e/rho) / e, with its limit E = (1+M)/(rho M) at e = 0 (section 2.2).
-
-    The ratio is evaluated as (T_b(ehat)/ehat)/rho with a series for small ehat,
-    so it is smooth through e = 0 (no 0/0).
-
-    Parameters
-    ----------
-    e : float or ndarray
-        The error.
-    rho_t : float or ndarray
-        rho(t).
-    M : float
-        The factor M of (2.2).
-    positive : bool
-        Branch: True for e(0) >= 0, False for e(0) <= 0.
-
-    Returns
-    -------
-    float or ndarray
-        eps / e.
+    """eps/e = T_b(e/rho)/e, with its limit E = (1 + M)/(rho M) at e = 0 (section 2.2).
 
     Examples
     --------
@@ -410,18 +154,54 @@ def eps_over_e(e: ArrayLike, rho_t: ArrayLike, M: float, positive: bool = True) 
 
 
 def E_limit(rho_t: ArrayLike, M: float) -> ArrayLike:
-    """E = (1 + M) / (rho M), the value of eps/e at e = 0 for T_b (section 2.2).
-
-    Parameters
-    ----------
-    rho_t : float or ndarray
-        rho(t).
-    M : float
-        The factor 0 < M <= 1 of (2.2).
-
-    Returns
-    -------
-    float or ndarray
-        E.
-    """
+    """E = (1 + M)/(rho M): eps/e at e = 0 for T_b (section 2.2)."""
     return (1.0 + M) / (rho_t * M)
+
+
+def _sinx_x(x: float) -> float:
+    return math.sin(x) / x if abs(x) > 1e-8 else 1.0 - x * x / 6.0
+
+
+def sin_over(x: ArrayLike) -> ArrayLike:
+    """sin(x)/x, 1 at x = 0 (used by (4.2)).
+
+    Examples
+    --------
+    >>> sin_over(0.0), round(sin_over(0.5), 12)
+    (1.0, 0.958851077208)
+    """
+    if isinstance(x, float):
+        return _sinx_x(x)
+    return np.sinc(np.asarray(x) / np.pi)
+
+
+def sincos_over(x: ArrayLike) -> ArrayLike:
+    """sin(x) cos(x)/x = sin(2x)/(2x), 1 at x = 0 (used by (3.3), (3.5))."""
+    if isinstance(x, float):
+        return _sinx_x(2.0 * x)
+    return np.sinc(2.0 * np.asarray(x) / np.pi)
+
+
+def sin2_over(x: ArrayLike) -> ArrayLike:
+    """sin(x)^2/x, 0 at x = 0 (used by (3.5))."""
+    if isinstance(x, float):
+        return math.sin(x) * _sinx_x(x)
+    x = np.asarray(x)
+    return np.sin(x) * np.sinc(x / np.pi)
+
+
+def sin_ratio(x: ArrayLike, rho: ArrayLike) -> ArrayLike:
+    """sin(x)/sin(x/rho), rho at x = 0 (C.4, D.2); valid while |x/rho| < pi, nan for rho = 0.
+
+    Examples
+    --------
+    >>> sin_ratio(0.0, 0.5)
+    0.5
+    """
+    if isinstance(x, float) and isinstance(rho, float):
+        try:
+            return rho * _sinx_x(x) / _sinx_x(x / rho)
+        except ZeroDivisionError:
+            return math.nan
+    x = np.asarray(x)
+    return rho * np.sinc(x / np.pi) / np.sinc(x / (rho * np.pi))

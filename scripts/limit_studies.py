@@ -4,7 +4,7 @@
     .venv/bin/python scripts/limit_studies.py --serial        # one process
     .venv/bin/python scripts/limit_studies.py --scheduler tcp://HOST:8786
 
-The sweeps are pputils.limit_studies.specs(); every row holds its settings, the file's
+The sweeps are pputils.beyond.limit_studies.specs(); every row holds its settings, the file's
 metadata the specs. tests/test_robot.py recomputes one task and compares.
 """
 from __future__ import annotations
@@ -13,8 +13,8 @@ import argparse
 import json
 import os
 
-from pputils import limit_studies as ls
-from pputils import sweep
+from pputils.beyond import limit_studies as ls
+from pputils.beyond import sweep
 
 OUT = os.path.join(os.path.dirname(__file__), "..", "book", "data", "limits.parquet")
 

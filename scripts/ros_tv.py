@@ -7,7 +7,7 @@ tests/test_turtlesim_tv.py recomputes part of it and compares.
 import json
 import os
 
-from pputils import turtlesim_tv
+from pputils.ros import turtlesim_tv
 
 OUT = os.path.join(os.path.dirname(__file__), "..", "book", "data", "ros_tv.json")
 

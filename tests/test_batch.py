@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 
 from pputils import BoundViolation, simulate
-from pputils.batch import BatchResult, simulate_batch
+from pputils.verification.batch import BatchResult, simulate_batch
 from pputils.simulation import prepare
 
 CASES = [("3.5", None), ("3.16c", None), ("3.9", None), ("4.23", "heating"), ("4.17", "oscillator"), ("2.19", None)]
@@ -155,7 +155,7 @@ def test_no_margin_artifact_when_a_polar_run_passes_the_goal():
 def test_batch_work_budget_and_stall():
     import time
     from pputils import SimulationError
-    from pputils.batch import MAX_STEPS
+    from pputils.verification.batch import MAX_STEPS
     q0s = feasible_poses("3.16", None, 4, 7)
     start = time.perf_counter()
     with pytest.raises(SimulationError, match=r"stalled.*stiff.*k2 = 1e\+200"):

@@ -31,10 +31,10 @@ from hypothesis import strategies as st
 
 import pputils
 from pputils import LAWS, BoundViolation, SimulationError, simulate
-from pputils import turtlesim as ts
-from pputils.batch import simulate_batch
+from pputils.ros import turtlesim as ts
+from pputils.verification.batch import simulate_batch
 from pputils.cli import main
-from pputils.laws import custom_law
+from pputils import custom_law
 
 Q0 = (-1.0, -1.0, 0.0)
 #: wall-clock limit of one run inside these tests (the issue's limit is 30 s)
@@ -357,8 +357,8 @@ def _stiff_poses(n: int) -> np.ndarray:
 def test_a_large_stiff_batch_ends_in_its_default_budget_within_the_limit(n):
     """The worst batches found: every pose stiff and still progressing, 1 pose (the loop's fixed
     price) or 2,000 (the price per pose). Both end with the SimulationError of the default budget
-    (pputils.batch.MAX_WORK) within the limit, keeping the summaries so far."""
-    from pputils.batch import MAX_WORK, BatchResult
+    (pputils.verification.batch.MAX_WORK) within the limit, keeping the summaries so far."""
+    from pputils.verification.batch import MAX_WORK, BatchResult
     start = time.perf_counter()
     with time_limit(), pytest.raises(SimulationError, match=r"work budget of max_work = 5000000 pose-steps") as info:
         simulate_batch("4.20", _stiff_poses(n), t_final=0.54, reference="heating", xd0=100.0)
@@ -398,7 +398,7 @@ def test_batch_time_is_bounded_by_its_budget_whatever_its_size(case, n, max_work
 
 
 def test_a_robot_run_over_its_budget_is_refused_up_front():
-    from pputils.robot import MAX_WORK, run_work, simulate_robot, simulate_robot_batch
+    from pputils.beyond.robot import MAX_WORK, run_work, simulate_robot, simulate_robot_batch
     start = time.perf_counter()
     with pytest.raises(ValueError, match=r"over the robot model's budget max_work = 24000000 .* t_final <= 47\.9 s"):
         simulate_robot("4.23", Q0, t_final=3600.0, reference="heating")
@@ -413,7 +413,7 @@ def test_a_robot_run_over_its_budget_is_refused_up_front():
 
 
 def _robot_cases():
-    from pputils.robot import Robot
+    from pputils.beyond.robot import Robot
     q = (-1.0, -1.0, 0.3)
     one = [  # (robot, kwargs, the name the message must hold): found by fuzzing, each was another error or silent
         (Robot(delay=1e9), {"t_final": 1.0}, "delay"),                # MemoryError (a 14 TiB buffer)
@@ -442,20 +442,20 @@ def _robot_cases():
 
 @pytest.mark.parametrize("robot,kwargs,name", _robot_cases())
 def test_the_robot_model_refuses_bad_values_naming_them(robot, kwargs, name):
-    from pputils.robot import simulate_robot
+    from pputils.beyond.robot import simulate_robot
     with time_limit(5.0), pytest.raises(ValueError) as info:
         simulate_robot("3.16", (-1.0, -1.0, 0.3), robot, **kwargs)
     assert name in str(info.value)
 
 
 def test_a_robot_batch_refuses_an_array_of_the_wrong_length():
-    from pputils.robot import Robot, simulate_robot_batch
+    from pputils.beyond.robot import Robot, simulate_robot_batch
     with pytest.raises(ValueError, match=r"noise_xy has 3 values for a batch of 2 runs"):
         simulate_robot_batch("3.16", [Q0, Q0], Robot(noise_xy=[0.1, 0.2, 0.3]), t_final=0.5)
 
 
 def test_turtlesim_tv_refuses_bad_arguments_of_its_studies():
-    from pputils.turtlesim_tv import MAX_RATES, break_rate, continuous_gap, run_tv
+    from pputils.ros.turtlesim_tv import MAX_RATES, break_rate, continuous_gap, run_tv
     with pytest.raises(ValueError, match="law 4.2 has no bound on e3"):    # KeyError 'e3' before
         continuous_gap("4.2", "heating")
     with pytest.raises(ValueError, match="start must be 3 finite numbers"):  # TypeError before
@@ -473,7 +473,7 @@ def test_turtlesim_tv_refuses_bad_arguments_of_its_studies():
 @SETTINGS
 @given(where=st.sampled_from(["rate", "t_final", "dt", "goal_tol", "k1"]), bad=NOT_NUMBERS)
 def test_turtlesim_tv_refuses_every_non_number_naming_it(where, bad):
-    from pputils.turtlesim_tv import run_tv
+    from pputils.ros.turtlesim_tv import run_tv
     if bad is None and where == "t_final":  # None means "the default" there
         return
     with time_limit(), pytest.raises(ValueError) as info:
@@ -488,7 +488,7 @@ def test_turtlesim_tv_refuses_every_non_number_naming_it(where, bad):
     (dict(dt=1e-7), "rounds to 0"),
 ])
 def test_turtlesim_tv_refuses_a_degenerate_event_loop(kwargs, match):
-    from pputils.turtlesim_tv import run_tv
+    from pputils.ros.turtlesim_tv import run_tv
     with time_limit(5.0), pytest.raises(ValueError, match=match):
         run_tv("4.20", "heating", **kwargs)
 
@@ -657,7 +657,7 @@ _MC_BAD = [  # (args, kwargs, message): each hung, or raised an undocumented err
 @pytest.mark.parametrize("args,kwargs,match", _MC_BAD)
 @pytest.mark.parametrize("where", ["montecarlo", "sweep"])
 def test_certify_refuses_bad_arguments_naming_them(where, args, kwargs, match):
-    from pputils import sweep
+    from pputils.beyond import sweep
     from pputils.verification import montecarlo as mc
     fn = mc.certify if where == "montecarlo" else (lambda *a, **k: sweep.certify(*a, serial=True, **k))
     with time_limit(), pytest.raises(ValueError, match=match):
@@ -692,7 +692,7 @@ def test_sample_poses_draws_the_same_poses_and_counts_its_budget():
 
 @pytest.mark.parametrize("chunk", [1.5, "a", 0, -1, None, True])
 def test_sweep_certify_refuses_a_bad_chunk(chunk):
-    from pputils import sweep
+    from pputils.beyond import sweep
     with time_limit(), pytest.raises(ValueError, match="chunk = .* must be a positive integer"):
         sweep.certify("3.16", 4, 0, chunk=chunk, serial=True)
 
@@ -729,14 +729,14 @@ _SPEC_BAD = [
 
 @pytest.mark.parametrize("spec,match", _SPEC_BAD)
 def test_sweep_refuses_a_bad_spec_naming_the_entry(spec, match):
-    from pputils import sweep
+    from pputils.beyond import sweep
     with time_limit(), pytest.raises(ValueError, match=match):
         sweep.run_sweep(spec, serial=True)
 
 
 def test_sweep_null_switches_an_effect_off():
     """null (none) is 0 for delay, tau and noise, no limit for the speed limits; grid None and params None are empty."""
-    from pputils import sweep
+    from pputils.beyond import sweep
     with time_limit():
         table, _ = sweep.run_sweep({**_BASE, "grid": {"delay": [None, 0.01], "speed_scale": [None]},
                                     "robot": {"tau": None}}, serial=True)
@@ -746,7 +746,7 @@ def test_sweep_null_switches_an_effect_off():
 
 def test_sweep_default_budget_holds_every_limit_study():
     """SWEEP_MAX_WORK accepts the stored limit studies (their specs are unchanged) with room to spare."""
-    from pputils import limit_studies, sweep
+    from pputils.beyond import limit_studies, sweep
     for spec in limit_studies.specs():
         s = sweep._check_spec(spec)
         grid = s["grid"]
@@ -784,7 +784,7 @@ def _math_law():
 def test_a_point_by_point_custom_law_is_priced_in_the_batch_budget():
     """3,000 poses of a math-written law over 60 s ran for minutes; now its pose-steps count POINT_WORK
     (at the default budget it ends in ~10-16 s; a tenth of it here)."""
-    from pputils.batch import MAX_WORK, POINT_WORK
+    from pputils.verification.batch import MAX_WORK, POINT_WORK
     q0s = np.random.default_rng(0).uniform(-2, 2, (3000, 3))
     start = time.perf_counter()
     with time_limit(), pytest.raises(SimulationError, match=rf"called once per point.*counts {POINT_WORK}") as info:
@@ -794,7 +794,7 @@ def test_a_point_by_point_custom_law_is_priced_in_the_batch_budget():
 
 
 def test_a_point_by_point_custom_law_is_priced_in_the_robot_budget():
-    from pputils.robot import simulate_robot_batch
+    from pputils.beyond.robot import simulate_robot_batch
     start = time.perf_counter()
     with pytest.raises(ValueError, match=r"called once per point"):
         simulate_robot_batch(_math_law(), np.random.default_rng(0).uniform(-2, 2, (300, 3)), t_final=15.0)
@@ -816,8 +816,8 @@ def test_second_pass_inputs_are_refused_naming_them(call, match):
 
 
 def test_second_pass_robot_and_study_inputs_are_refused_naming_them():
-    from pputils import sweep
-    from pputils.robot import Robot, run_work, simulate_robot
+    from pputils.beyond import sweep
+    from pputils.beyond.robot import Robot, run_work, simulate_robot
     from pputils.verification import montecarlo as mc
     cases = [
         (lambda: simulate_robot("3.16", Q0, Robot(wheel_speed_max=10 ** 400)), "wheel_speed_max .* too large"),

@@ -1,10 +1,11 @@
 """The docstrings of the core: their examples run (doctest), and every argument of a public function is documented.
 
-"Public" is what a core module lists in ``__all__``: its functions, and the methods (with
-``__init__``) of its classes that take arguments. A numpy-style docstring documents an
-argument in its "Parameters" section (``name : type`` lines; ``a, b : type`` documents
-both; ``**params`` documents the keyword arguments); for a class, ``__init__``'s
-arguments may be documented in the class docstring.
+"Public" is what a module lists in ``__all__`` (every module of the reading map but the machinery
+of :mod:`pputils._stepper` and :mod:`pputils.checks` has one): its functions, and the methods
+(with ``__init__``) of its classes that take arguments. A numpy-style docstring documents an argument in its "Parameters"
+section (``name : type`` lines; ``a, b : type`` documents both; ``**params`` the keyword
+arguments); the module docstring's own "Parameters" section is the glossary of the arguments
+that recur in that module, documented once; a class's ``__init__`` may be documented in the class.
 """
 from __future__ import annotations
 
@@ -15,10 +16,16 @@ import re
 
 import pytest
 
-#: the core modules (what ``import pputils`` loads, plus the command line and the turtlesim replica)
-CORE = ["pputils", "pputils.checks", "pputils.kinematics", "pputils.performance", "pputils.limits",
-        "pputils.references", "pputils.laws", "pputils.simulation", "pputils.batch", "pputils.turtlesim",
-        "pputils.cli"]
+#: the core (the reading map of the README), plus the command line, the turtlesim replica and the batch
+CORE = ["pputils", "pputils.kinematics", "pputils.performance", "pputils.laws", "pputils.references",
+        "pputils.registry", "pputils.families", "pputils.simulation", "pputils._stepper", "pputils.custom",
+        "pputils.checks", "pputils.verification.batch", "pputils.ros.turtlesim", "pputils.cli"]
+
+
+def test_the_public_modules_declare_their_api():
+    missing = [name for name in CORE if name not in ("pputils._stepper", "pputils.checks", "pputils.cli")
+               and not hasattr(importlib.import_module(name), "__all__")]
+    assert not missing, f"no __all__ in {missing}"
 
 
 @pytest.mark.parametrize("name", CORE)
@@ -34,9 +41,13 @@ _SECTION = re.compile(r"^(\s*)([A-Z][A-Za-z ]+)\n\1-{3,}\s*$", re.M)
 
 def documented_parameters(doc: str | None) -> set[str]:
     """Names listed in the "Parameters" (and "Other Parameters") sections of a numpy-style docstring."""
-    if not doc:
-        return set()
-    doc = inspect.cleandoc(doc)
+    names: set[str] = set()
+    for part in (doc or "").split("\x00"):  # a docstring and its module's glossary
+        names |= _section_names(inspect.cleandoc(part))
+    return names
+
+
+def _section_names(doc: str) -> set[str]:
     names: set[str] = set()
     heads = list(_SECTION.finditer(doc))
     for k, head in enumerate(heads):
@@ -54,12 +65,13 @@ def documented_parameters(doc: str | None) -> set[str]:
 def _public_callables():
     for name in CORE:
         module = importlib.import_module(name)
+        glossary = module.__doc__ or ""
         for attr in getattr(module, "__all__", []):
             obj = getattr(module, attr)
             if getattr(obj, "__module__", name) != name:
                 continue  # re-exported: checked where it is defined
             if inspect.isfunction(obj):
-                yield f"{name}.{attr}", obj, obj.__doc__
+                yield f"{name}.{attr}", obj, f"{obj.__doc__}\x00{glossary}"
             elif inspect.isclass(obj):
                 fields = vars(obj).get("__dataclass_fields__", {})
                 for meth_name, meth in vars(obj).items():
@@ -70,7 +82,7 @@ def _public_callables():
                     if meth_name == "__init__" and "__dataclass_fields__" in vars(obj):
                         continue  # generated: the fields are the "Attributes" of the class docstring
                     doc = meth.__doc__ if meth_name != "__init__" else f"{obj.__doc__}\n{meth.__doc__ or ''}"
-                    yield f"{name}.{attr}.{meth_name}", meth, doc
+                    yield f"{name}.{attr}.{meth_name}", meth, f"{doc}\x00{glossary}"
 
 
 def _arguments(fn) -> list[str]:
@@ -87,8 +99,8 @@ PUBLIC = sorted(_public_callables(), key=lambda item: item[0])
 
 def test_the_check_finds_the_public_functions():
     names = {name for name, _, _ in PUBLIC}
-    assert {"pputils.simulation.simulate", "pputils.batch.simulate_batch", "pputils.laws.custom_law",
-            "pputils.kinematics.polar", "pputils.performance.rho", "pputils.turtlesim.run"} <= names
+    assert {"pputils.simulation.simulate", "pputils.verification.batch.simulate_batch", "pputils.custom.custom_law",
+            "pputils.kinematics.polar", "pputils.performance.rho", "pputils.ros.turtlesim.run"} <= names
     assert documented_parameters("Parameters\n----------\na, b : float\n    Text.\n**params\n    More.\n"
                                  "\nReturns\n-------\nc : float\n") == {"a", "b", "params"}
 

@@ -131,7 +131,7 @@ def test_cli_rejects_unknown_figure(tmp_path):
 def test_exercise_solution_custom_law_runs():
     """The code of the chapter-3 'write your own law' solution."""
     from pputils import simulate
-    from pputils.laws import custom_law
+    from pputils import custom_law
 
     def my_law(t, r, gamma, delta, p):
         return p["k1"] * r * np.cos(gamma), p["k2"] * gamma

@@ -13,13 +13,31 @@ import pytest
 import pputils
 from pputils import LAWS, BoundViolation, SimulationError, simulate
 from pputils import kinematics as kin
-from pputils import limits
+
 from pputils import performance as pf
-from pputils.simulation import _rhs, closed_loop, prepare
+from pputils.families import closed_loop
+from pputils.simulation import prepare, rhs as _rhs
 
 Q0 = (-1.0, -1.0, 0.0)
-CASES = pputils.laws.cases()
+CASES = pputils.registry.cases()
 IDS = [f"{k}-{r or 'none'}" for k, r in CASES]
+
+
+def missing_companions(law) -> list[str]:
+    """What a registry entry lacks, as phrases naming it (empty when complete): per reference its
+    defaults, t_final and integrator, and with bounds its Monte Carlo ``gain_ranges``."""
+    out = []
+    for ref in law.references:
+        for what, table in (("defaults", law.defaults), ("t_final", law.t_final), ("integrator", law.integrator)):
+            if ref not in table:
+                out.append(f"{what} for reference {ref!r}")
+        if law.bounds is not None and ref not in law.gain_ranges:
+            out.append(f"Monte Carlo gain_ranges for reference {ref!r} (the law has bounds)")
+    for ref in law.gain_ranges:
+        unknown = set(law.gain_ranges[ref]) - set(law.defaults.get(ref, {})) - {"kd_frac"}
+        if unknown:
+            out.append(f"gain_ranges[{ref!r}] names unknown parameter(s) {', '.join(sorted(unknown))}")
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +63,7 @@ def test_registry_has_every_key_of_the_catalogue():
 def test_registry_entry_has_every_companion(key):
     """Issue 13: an entry without its integrator choice, Monte Carlo ranges or symbolic spec fails, naming the law."""
     from pputils.verification import symbolic
-    missing = pputils.laws.missing_companions(LAWS[key])
+    missing = missing_companions(LAWS[key])
     specs = symbolic._specs()
     if key not in specs:
         missing.append("a symbolic spec in pputils.verification.symbolic")
@@ -57,7 +75,7 @@ def test_registry_entry_has_every_companion(key):
 def test_an_entry_without_companions_is_caught():
     bare = dataclasses.replace(LAWS["4.23"], key="9.9", integrator={"heating": ("DOP853", 1e-8, 0.0)},
                                gain_ranges={})
-    missing = pputils.laws.missing_companions(bare)
+    missing = missing_companions(bare)
     assert sorted(missing) == ["Monte Carlo gain_ranges for reference 'heating' (the law has bounds)",
                                "Monte Carlo gain_ranges for reference 'oscillator' (the law has bounds)",
                                "integrator for reference 'oscillator'"]
@@ -79,10 +97,10 @@ def test_derived_sets_follow_the_registry():
 
 def test_family_table_covers_every_law():
     for key, law in LAWS.items():
-        fam = pputils.simulation.family(law)
+        fam = pputils.families.FAMILIES[pputils.get_law(law).family]
         res_coords = set(fam.coordinates)
         assert set(fam.lyapunov_args) <= res_coords and set(fam.claim_args) <= res_coords
-        assert set(fam.events) <= set(pputils.simulation.EVENTS), key
+        assert set(fam.events) <= set(pputils.families.EVENTS), key
 
 
 # ----------------------------------------------------------------------------- convergence
@@ -197,11 +215,11 @@ def test_true_vdot_of_2_19_is_the_full_square():
     """Along (2.19), V' = -(e' + alpha e)^T K_v (e' + alpha e) (the cross term dropped in (2.21))."""
     law = LAWS["2.19"]
     true = dataclasses.replace(law, vdot_claim=pputils.laws.Vdot_2_19_true, claim_holds=True, key="2.19-true")
-    pputils.laws.LAWS["2.19-true"] = true
+    pputils.registry.LAWS["2.19-true"] = true
     try:
         worst, scale = _residuals("2.19-true", None)
     finally:
-        del pputils.laws.LAWS["2.19-true"]
+        del pputils.registry.LAWS["2.19-true"]
     assert worst <= 1e-5 * max(1.0, scale)
 
 
@@ -275,7 +293,7 @@ def _undefined_past_its_bound(t, r, g, d, p):
 @pytest.mark.parametrize("method", ["LSODA", "BDF", "Radau", "DOP853", "RK45"])
 def test_custom_law_crossing_its_bound_never_returns_nan(method):
     """Issue 13: LSODA used to accept the NaN steps and return a NaN trajectory with status t_final."""
-    law = pputils.laws.custom_law(_undefined_past_its_bound, params={"k1": 1.0},
+    law = pputils.custom.custom_law(_undefined_past_its_bound, params={"k1": 1.0},
                                   bounds=lambda t, p: {"gamma": (-0.8 + 0 * t, 0.8 + 0 * t)})
     with pytest.raises(SimulationError) as info:
         simulate(law, Q0, method=method)
@@ -292,7 +310,7 @@ def test_lsoda_non_finite_step_is_not_kept():
     """A law that turns NaN in the open (no bound): LSODA's NaN step is dropped, never returned."""
     def law_fn(t, r, g, d, p):
         return r * np.cos(g), 3.0 * g + np.where(t > 0.5, np.nan, 0.0)
-    law = pputils.laws.custom_law(law_fn)
+    law = pputils.custom.custom_law(law_fn)
     for method in ("LSODA", "DOP853"):
         with pytest.raises(SimulationError) as info:
             simulate(law, Q0, method=method)
@@ -420,9 +438,9 @@ def test_eps_over_e_limit_at_zero_matches_E():
 
 
 @pytest.mark.parametrize("fn,limit,direct", [
-    (limits.sin_over, 1.0, lambda x: np.sin(x) / x),
-    (limits.sincos_over, 1.0, lambda x: np.sin(x) * np.cos(x) / x),
-    (limits.sin2_over, 0.0, lambda x: np.sin(x) ** 2 / x),
+    (pf.sin_over, 1.0, lambda x: np.sin(x) / x),
+    (pf.sincos_over, 1.0, lambda x: np.sin(x) * np.cos(x) / x),
+    (pf.sin2_over, 0.0, lambda x: np.sin(x) ** 2 / x),
 ])
 def test_ratio_limits(fn, limit, direct):
     assert fn(0.0) == pytest.approx(limit, abs=1e-15)
@@ -433,10 +451,10 @@ def test_ratio_limits(fn, limit, direct):
 
 def test_sin_ratio_tends_to_rho():
     for rho in (0.1, 0.5, 1.0, 1.57):
-        assert limits.sin_ratio(0.0, rho) == pytest.approx(rho, rel=1e-14)
+        assert pf.sin_ratio(0.0, rho) == pytest.approx(rho, rel=1e-14)
         x = 1e-4 * rho
-        assert limits.sin_ratio(x, rho) == pytest.approx(np.sin(x) / np.sin(x / rho), rel=1e-10)
-        assert limits.sin_ratio(x, rho) == pytest.approx(rho, rel=1e-6)
+        assert pf.sin_ratio(x, rho) == pytest.approx(np.sin(x) / np.sin(x / rho), rel=1e-10)
+        assert pf.sin_ratio(x, rho) == pytest.approx(rho, rel=1e-6)
 
 
 @pytest.mark.parametrize("key", ["3.3", "3.5", "3.13c", "3.16c"])
@@ -610,7 +628,7 @@ def test_cli_bad_input_exits_2_with_one_line(args, needle):
 
 def test_custom_law_simulates_like_the_registry_law():
     """A student's own function wrapped with custom_law behaves like the registered (3.3)."""
-    from pputils.laws import custom_law, law_3_3
+    from pputils import custom_law, law_3_3
     mine = custom_law(law_3_3, params={"k1": 1.0, "k2": 3.0, "k3": 2.0}, t_final=12.0)
     a, b = simulate(mine, Q0), simulate("3.3", Q0)
     assert np.allclose(a.x, b.x) and np.allclose(a.theta, b.theta)
@@ -647,7 +665,7 @@ def test_lyapunov_overflow_is_reported_with_its_time():
     """V overflowing to inf on the output grid is a SimulationError at the first such sample, trajectory kept."""
     def V(t, r, g, d, p):
         return np.where(t > 1.0, np.inf, r)
-    law = pputils.laws.custom_law(pputils.laws.law_3_3, params={"k1": 1.0, "k2": 3.0, "k3": 2.0}, lyapunov=V)
+    law = pputils.custom.custom_law(pputils.laws.law_3_3, params={"k1": 1.0, "k2": 3.0, "k3": 2.0}, lyapunov=V)
     with pytest.raises(SimulationError, match="non-finite value") as info:
         simulate(law, Q0)
     assert info.value.t == pytest.approx(1.01)

@@ -1,4 +1,4 @@
-"""The robot with limits (pputils.robot): equal to simulate() with every limit off, each limit does what it says."""
+"""The robot with limits (pputils.beyond.robot): equal to simulate() with every limit off, each limit does what it says."""
 import math
 import os
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pputils
-from pputils.robot import IDEAL, PIONEER_3DX, Robot, saturate, simulate_robot, simulate_robot_batch, wheel_speeds
+from pputils.beyond.robot import IDEAL, PIONEER_3DX, Robot, saturate, simulate_robot, simulate_robot_batch, wheel_speeds
 
 Q0 = (-1.0, -1.0, 0.0)
 
@@ -143,7 +143,7 @@ def test_bad_law_and_input():
 def test_import_pputils_loads_no_dask():
     import subprocess
     import sys
-    code = "import sys, pputils, pputils.robot; print('dask' in sys.modules, 'pyarrow' in sys.modules)"
+    code = "import sys, pputils, pputils.beyond.robot; print('dask' in sys.modules, 'pyarrow' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["False", "False"]
 
@@ -163,8 +163,8 @@ def test_stored_limit_studies_recompute():
     row that crossed must match in that it crossed. The tasks are run whole (a cut task changes the
     array lengths, hence the rounding).
     """
-    from pputils import limit_studies as ls
-    from pputils import sweep
+    from pputils.beyond import limit_studies as ls
+    from pputils.beyond import sweep
     cols, meta = ls.load(DATA)
     assert [s["study"] for s in meta["studies"]] == [s["study"] for s in ls.specs()]
     assert meta["n_rows"] == len(cols["task"])

@@ -29,7 +29,7 @@ def scalar_aicardi(t, r, gamma, delta, p):
 
 
 def test_custom_law_is_exported_at_top_level():
-    assert pputils.custom_law is pputils.laws.custom_law
+    assert pputils.custom_law is pputils.custom.custom_law
     assert "custom_law" in pputils.__all__
 
 
@@ -63,7 +63,7 @@ def test_scalar_only_bounds_and_lyapunov():
 
 
 def test_scalar_only_law_in_the_batch_simulator():
-    from pputils.batch import simulate_batch
+    from pputils.verification.batch import simulate_batch
     law = custom_law(scalar_aicardi, params={"k1": 1.0, "k2": 3.0, "k3": 2.0}, t_final=12.0)
     out = simulate_batch(law, np.array([[-1.0, -1.0, 0.0], [1.0, -0.5, 0.4]]))
     assert np.all(out.final_error < 0.01)
@@ -114,7 +114,7 @@ def test_missing_parameter_names_it_and_the_known_ones():
 
 
 def test_no_keyerror_from_a_builtin_law_with_partial_parameters():
-    from pputils.laws import Params
+    from pputils.registry import Params
     with pytest.raises(ValueError, match=r"law 3.5: parameter 'M' is not set"):
         pputils.LAWS["3.5"].control(0.0, 1.0, 0.1, 0.1, Params({"k1": 1, "k2": 1, "k3": 1, "rho0": 3,
                                                                  "rho_inf": 0.1, "l": 1}, "3.5"))
@@ -251,7 +251,7 @@ def test_q0_everywhere():
     """simulate, the chapter-4 runs, the Fig 4.15 tuning cache key, turtlesim and chapter 5 take q0."""
     import inspect
 
-    from pputils import turtlesim as ts
+    from pputils.ros import turtlesim as ts
     from pputils.figures import polar, ros, time_varying as ftv, tuning
     a = ftv.run("4.20", "heating", q0=(-1.0, -1.0, 0.3), t_final=5.0)
     b = ftv.run("4.20", "heating", theta0=0.3, t_final=5.0)  # the slider keyword still works
@@ -289,8 +289,8 @@ def _tv(t, e1, e2, e3, vd, p):
 
 def _entry(name):
     """One run of ``law`` through simulate, simulate_batch or simulate_robot (short horizon)."""
-    from pputils.batch import simulate_batch
-    from pputils.robot import simulate_robot
+    from pputils.verification.batch import simulate_batch
+    from pputils.beyond.robot import simulate_robot
     return {"simulate": lambda law: simulate(law, Q0, t_final=2.0),
             "batch": lambda law: simulate_batch(law, [Q0, (1.0, 0.5, 0.3)], t_final=2.0),
             "robot": lambda law: simulate_robot(law, Q0, t_final=2.0)}[name]
@@ -375,7 +375,7 @@ def test_custom_law_complex_arrays_are_refused_not_truncated(entry):
 
 
 def test_custom_law_good_outputs_still_run():
-    from pputils.batch import simulate_batch
+    from pputils.verification.batch import simulate_batch
     as_array = custom_law(lambda t, r, g, d, p: np.array([r * np.cos(g), 2.0 * g]), t_final=3.0)
     as_list = custom_law(lambda t, r, g, d, p: [r * np.cos(g), 2.0 * g], t_final=3.0)
     ints = custom_law(lambda t, r, g, d, p: (0, 0), t_final=1.0)
@@ -399,8 +399,8 @@ def _overflow(t, r, g, d, p):
 @pytest.mark.parametrize("fn", [_zero_div, _domain, _overflow])
 def test_custom_law_math_errors_stop_every_simulator_alike(fn):
     """A math error inside the law is nan there: SimulationError, batch/robot status "failed"."""
-    from pputils.batch import simulate_batch
-    from pputils.robot import simulate_robot
+    from pputils.verification.batch import simulate_batch
+    from pputils.beyond.robot import simulate_robot
     law = custom_law(fn)
     with pytest.raises(pputils.SimulationError) as info:
         simulate(law, Q0, t_final=2.0)
@@ -459,7 +459,7 @@ def test_custom_law_bounds_coordinates_per_family():
 
 def test_a_custom_law_run_does_not_depend_on_the_runs_before_it():
     """The array-or-point choice is made at every call, not remembered: same input, same output."""
-    from pputils.batch import simulate_batch
+    from pputils.verification.batch import simulate_batch
     law = custom_law(lambda t, r, g, d, p: ((-r if t > 0.2 else -0.5 * r), -g))  # `t > 0.2` refuses 2+ poses
     first = simulate_batch(law, [Q0], t_final=0.6)
     simulate_batch(law, [Q0, (-1.0, 0.5, 0.3)], t_final=0.6)  # this one goes point by point

@@ -1,10 +1,11 @@
-"""Sweeps (pputils.sweep, `python -m pputils sweep`): a local Dask cluster gives the serial result."""
+"""Sweeps (pputils.beyond.sweep, `python -m pputils sweep`): a local Dask cluster gives the serial result."""
 import json
 
 import numpy as np
 import pytest
 
-from pputils import cli, sweep
+from pputils import cli
+from pputils.beyond import sweep
 
 SPEC = {"cases": [{"law": "3.9"}, {"law": "4.20", "reference": "oscillator"}],
         "grid": {"speed_scale": [None, 0.5], "delay": [0.0, 0.02], "k1": [1.0, 2.0]},
@@ -83,7 +84,7 @@ def test_cli_sweep_with_scheduler(tmp_path, capsys):
 
 
 def test_montecarlo_certification_on_dask_equals_serial():
-    """pputils.sweep.certify (chunks on a local cluster) gives the serial certification exactly."""
+    """pputils.beyond.sweep.certify (chunks on a local cluster) gives the serial certification exactly."""
     from pputils.verification import montecarlo as mc
     serial = mc.certify("3.16c", 24, 3)
     dask = sweep.certify("3.16c", 24, 3, chunk=8, workers=2, processes=False)

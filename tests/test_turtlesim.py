@@ -1,11 +1,11 @@
-"""The turtlesim replica (pputils.turtlesim): step semantics, timeout, walls, agreement, determinism."""
+"""The turtlesim replica (pputils.ros.turtlesim): step semantics, timeout, walls, agreement, determinism."""
 import math
 
 import numpy as np
 import pytest
 
 import pputils
-from pputils import turtlesim as ts
+from pputils.ros import turtlesim as ts
 
 
 def test_window_and_spawn():

@@ -1,11 +1,11 @@
-"""The chapter-4 laws in the turtlesim loop (pputils.turtlesim_tv)."""
+"""The chapter-4 laws in the turtlesim loop (pputils.ros.turtlesim_tv)."""
 import json
 import os
 
 import numpy as np
 import pytest
 
-from pputils import turtlesim_tv as tv
+from pputils.ros import turtlesim_tv as tv
 
 
 def test_close_to_the_continuous_run_at_turtlesim_rate():

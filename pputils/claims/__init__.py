@@ -1,4 +1,4 @@
-"""The thesis' claims, measured: :mod:`~pputils.claims.measures` and the :mod:`~pputils.claims.ledger`.
+"""The thesis' claims, measured: :mod:`~pputils.figures.measures` and the :mod:`~pputils.claims.ledger`.
 
 Book production side (it uses the run functions of :mod:`pputils.figures`). In a notebook,
 ``claims.show(3)`` displays the verdicts of chapter 3 as an HTML table (with a plain-text
@@ -11,7 +11,7 @@ from collections import Counter
 
 import numpy as np
 
-from . import measures
+from ..figures import measures
 from .ledger import (CLAIMS, FAILS, HOLDS, QUALIFIED, VERDICTS, Claim, Verdict, claims_of, coord_settling, evaluate,
                      evaluate_all, ttg, turtle_path_gap, turtle_ttg)
 

@@ -1,7 +1,7 @@
 """The ledger of the thesis' claims: one entry per qualitative statement about a figure or a law.
 
 Each :class:`Claim` holds the thesis' words (a short quote and where it stands), the
-measurement that decides it (a function of :mod:`pputils.claims.measures` applied to the
+measurement that decides it (a function of :mod:`pputils.figures.measures` applied to the
 runs of :mod:`pputils.figures`, with its settings) and the criterion that turns the measured
 numbers into a verdict: ``holds``, ``fails`` or ``qualified`` (holds with a qualification,
 stated in the note). :func:`evaluate` runs a claim; :func:`evaluate_all` runs them all.
@@ -18,7 +18,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import measures as m
+from ..figures import measures as m
 
 __all__ = ["Claim", "Verdict", "CLAIMS", "HOLDS", "FAILS", "QUALIFIED", "VERDICTS", "evaluate", "evaluate_all", "claims_of"]
 

@@ -22,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import measures as m
+from ..figures import measures as m
 
 __all__ = ["Search", "SEARCHES", "run_point", "run_search", "run_all", "load", "DATA", "summary_rows", "table"]
 

@@ -17,9 +17,11 @@ from __future__ import annotations
 import importlib
 import os
 import re
-from typing import Callable
+from typing import Any, Callable, Mapping
 
 import matplotlib.pyplot as plt
+
+from .. import checks
 
 __all__ = ["FIGURES", "EXTRAS", "register", "get", "write_all"]
 
@@ -43,6 +45,27 @@ def register(number: str, *, extra: bool = False) -> Callable:
         fn.figure_number = number
         return fn
     return deco
+
+
+def check_law_key(value: Any) -> str:
+    """A law key is a string: ``4.20`` (a float) would silently become ``"4.2"``."""
+    if not isinstance(value, str):
+        raise ValueError(f"a law key must be a string such as '4.20', got {value!r} ({type(value).__name__})")
+    return value
+
+
+def check_options(values: Mapping[str, Any]) -> dict[str, Any]:
+    """The keyword arguments a figure passes to ``simulate``: numbers as floats, ``goal`` a pose,
+    ``reference`` and ``method`` a string or None (``simulate`` checks their values)."""
+    out: dict[str, Any] = {}
+    for name, value in values.items():
+        if value is None or name in ("reference", "method"):
+            if isinstance(value, (list, dict, set)):
+                raise ValueError(f"{name} = {value!r} must be a string or None")
+            out[name] = value
+        else:
+            out[name] = checks.pose(value, name) if name == "goal" else checks.real(value, name)
+    return out
 
 
 def _load_all() -> None:

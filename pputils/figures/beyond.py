@@ -10,7 +10,7 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .. import limit_studies as ls
+from ..beyond import limit_studies as ls
 
 __all__ = ["scan_figure", "map_figure", "design_figure", "rate_figure", "e3_figure", "run_figure",
            "break_table", "design_rows", "rate_rows", "fmt_level"]
@@ -103,7 +103,7 @@ def map_figure(cols: dict, cases=None):
 
 
 def design_rows(cols: dict) -> list[dict]:
-    """:func:`pputils.limit_studies.design_table` (one row per thesis / re-tuned setting)."""
+    """:func:`pputils.beyond.limit_studies.design_table` (one row per thesis / re-tuned setting)."""
     return ls.design_table(cols)
 
 

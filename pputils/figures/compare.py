@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import plotting
-from ..laws import LAWS
+from ..registry import LAWS
 from ..simulation import SimulationError, SimulationResult, simulate
 
 __all__ = ["metrics", "reversals", "compare_all", "comparison_table", "COLUMNS"]

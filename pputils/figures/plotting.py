@@ -10,6 +10,7 @@ import contextvars
 import inspect
 import math
 import re
+from types import MappingProxyType
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -50,6 +51,20 @@ MIN_FONT_PX = 9.0
 #: a figure is never shown wider than its own pixels; the notebooks draw at 90 dpi
 NOTEBOOK_DPI = 90
 
+
+
+def frozen(res: SimulationResult) -> SimulationResult:
+    """``res`` made read-only and returned: the figure modules cache their runs, so an exercise
+    that writes into one (``res.x[0] = 5``) raises instead of altering later figures."""
+    arrays = [getattr(res, n) for n in ("t", "x", "y", "theta", "v", "omega", "V", "Vdot_claim")]
+    arrays += [*res.coords.values(), *res.perf.values(), *(a for pair in res.bounds.values() for a in pair)]
+    for a in arrays:
+        if isinstance(a, np.ndarray):
+            a.flags.writeable = False
+    for name in ("params", "coords", "perf", "bounds", "extra"):
+        if not isinstance(res.__dict__[name], MappingProxyType):
+            object.__setattr__(res, name, MappingProxyType(res.__dict__[name]))
+    return res
 
 def apply_style() -> None:
     """Set the book's type sizes (:data:`STYLE`) in matplotlib's rcParams (done on import)."""

@@ -14,7 +14,7 @@ import numpy as np
 from .. import checks
 from .. import performance as pf
 from ..simulation import SimulationResult, simulate
-from . import diagrams, plotting, register
+from . import check_law_key, check_options, diagrams, plotting, register
 from .plotting import (new_figure, panel, plot_barrier, plot_bound, plot_coords, plot_inputs, plot_lyapunov,
                        plot_path, provenance, same_ylim)
 
@@ -49,8 +49,8 @@ def _split(q0, params: dict) -> tuple[tuple[float, float, float], dict]:
 @functools.lru_cache(maxsize=128)
 def _simulate_cached(law: str, q0: tuple, items: tuple, to_crossing: bool = False) -> SimulationResult:
     if to_crossing:   # explorers: a run that crosses a bound is kept up to the crossing (marked)
-        return plotting.simulate_to_crossing(simulate, law, q0, **dict(items)).freeze()  # cached: read-only
-    return simulate(law, q0, **dict(items)).freeze()  # cached: read-only
+        return plotting.frozen(plotting.simulate_to_crossing(simulate, law, q0, **dict(items)))  # cached: read-only
+    return plotting.frozen(simulate(law, q0, **dict(items)))  # cached: read-only
 
 
 def run(law: str, q0=Q0, **params) -> SimulationResult:
@@ -61,9 +61,9 @@ def run(law: str, q0=Q0, **params) -> SimulationResult:
     (see :func:`initial_pose`); do not modify the arrays of the returned result.
     """
     q0, params = _split(q0, params)
-    params = checks.options(params)
+    params = check_options(params)
     params.setdefault("dt", DT)
-    return _simulate_cached(checks.law_key(law), q0, tuple(sorted(params.items())), plotting.crossings_shown())
+    return _simulate_cached(check_law_key(law), q0, tuple(sorted(params.items())), plotting.crossings_shown())
 
 
 def _states_inputs_path(res: SimulationResult, what: str, rerun=None) -> "plt.Figure":
@@ -91,8 +91,9 @@ def _states_inputs_path(res: SimulationResult, what: str, rerun=None) -> "plt.Fi
 
 
 def _checked_M(M: float) -> float:
-    pf.check_M(M)
-    return float(M)
+    M = checks.real(M, "M", eq="(2.2)")
+    checks.M(M)
+    return M
 
 
 # ============================================================================= chapter 2
@@ -119,7 +120,7 @@ def fig_2_2(t: float = 1.0, rho0: float = 10.0, rho_inf: float = 0.1, l: float =
     ValueError
         rho0 <= rho_inf, rho_inf <= 0, l <= 0, M outside (0, 1] or t < 0.
     """
-    pf.check_performance(rho0, rho_inf, l)
+    checks.performance({"rho0": rho0, "rho_inf": rho_inf, "l": l})
     M = _checked_M(M)
     if not (math.isfinite(t) and t >= 0):
         raise ValueError(f"t = {t!r} must be a finite time >= 0")

@@ -1,4 +1,4 @@
-"""Figures of chapter 5 (the ROS/turtlesim simulations), drawn from the replica :mod:`pputils.turtlesim`.
+"""Figures of chapter 5 (the ROS/turtlesim simulations), drawn from the replica :mod:`pputils.ros.turtlesim`.
 
 * 5.1, 5.2: the ROS computation graph and the node/topic graph of the thesis' set-up,
   drawn with matplotlib;
@@ -19,9 +19,9 @@ from matplotlib.patches import Ellipse, FancyArrowPatch, FancyBboxPatch
 
 from . import plotting
 from .. import checks
-from .. import turtlesim as ts
-from ..laws import LAWS, turtlesim_laws
-from . import register
+from ..registry import LAWS, turtlesim_laws
+from ..ros import turtlesim as ts
+from . import check_law_key, check_options, register
 
 __all__ = ["GOAL", "T_FINAL", "TURTLE_BLUE", "plot_window", "plot_pose_history", "turtle_figure",
            "rate_study", "rate_table", "rate_figure", "animate", "RATES", "turtle_summary", "turtle_run"]
@@ -82,14 +82,14 @@ def provenance_ros(fig, *logs: ts.TurtleLog) -> plt.Figure:
 
 def turtle_run(law: str, rate: float = 62.5, t_final: float | None = None, x0: float | None = None,
                y0: float | None = None, theta0: float | None = None, *, q0=ts.CENTER, **params) -> ts.TurtleLog:
-    """:func:`pputils.turtlesim.run` from ``q0`` (default: the spawn pose; ``x0``, ``y0``,
+    """:func:`pputils.ros.turtlesim.run` from ``q0`` (default: the spawn pose; ``x0``, ``y0``,
     ``theta0`` replace one component) towards ``GOAL`` with the chapter's ``T_FINAL``, cached."""
     from .polar import initial_pose
-    law = checks.law_key(law)
+    law = check_law_key(law)
     t_final = T_FINAL.get(law, 10.0) if t_final is None else checks.positive(t_final, "t_final")
     start = checks.pose(initial_pose(q0, x0, y0, theta0), "q0")
     return _turtle_cached(law, checks.positive(rate, "rate"), t_final, start,
-                          tuple(sorted(checks.options(params).items())))
+                          tuple(sorted(check_options(params).items())))
 
 
 @lru_cache(maxsize=128)

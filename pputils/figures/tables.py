@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import html
 
-__all__ = ["Table"]
+from ..registry import LAWS, FromStart
+
+__all__ = ["Table", "parameter_table"]
 
 
 class Table(str):
@@ -44,3 +46,33 @@ class Table(str):
         body = "\n".join("<tr>" + "".join(f"<td>{e(v)}</td>" for v in row) + "</tr>" for row in self.rows)
         return (f"<table class=\"table pputils-table\">{cap}\n<thead><tr>{head}</tr></thead>\n<tbody>\n{body}\n"
                 "</tbody>\n</table>")
+
+def parameter_table(fmt: str = "markdown") -> str:
+    """Every law's default parameters, one row per (law, reference); "from q0" for a default of the start.
+
+    Examples
+    --------
+    >>> from pputils.figures.tables import parameter_table
+    >>> print(parameter_table().splitlines()[0])
+    | law | what it does | reference | parameters (defaults) |
+    """
+    if fmt not in ("markdown", "html"):
+        raise ValueError(f"fmt must be 'markdown' or 'html', got {fmt!r}")
+    head = ("law", "what it does", "reference", "parameters (defaults)")
+    rows = []
+    for key, law in LAWS.items():
+        for reference, defaults in law.defaults.items():
+            cells = [(n, ("from q0" if type(v) is FromStart else repr(v)) if callable(v) else f"{float(v):.6g}")
+                     for n, v in defaults.items()]
+            rows.append((key, law.title, reference, cells))
+    if fmt == "markdown":
+        lines = ["| " + " | ".join(head) + " |", "|---|---|---|---|"]
+        lines += [f"| {k} | {t} | {r} | " + ", ".join(f"`{n}` = {v}" for n, v in c) + " |" for k, t, r, c in rows]
+        return "\n".join(lines)
+    esc = html.escape
+    lines = ['<table class="table pputils-parameters">', "<thead><tr>" + "".join(f"<th>{h}</th>" for h in head)
+             + "</tr></thead>", "<tbody>"]
+    for k, t, r, c in rows:
+        params = ", ".join(f"<code>{esc(n)}</code> = {esc(v)}" for n, v in c)
+        lines.append(f"<tr><td>{esc(k)}</td><td>{esc(t)}</td><td>{esc(r)}</td><td>{params}</td></tr>")
+    return "\n".join([*lines, "</tbody>", "</table>"])

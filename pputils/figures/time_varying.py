@@ -21,9 +21,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import plotting
-from . import register
+from . import check_law_key, check_options, register
 from .. import checks
-from ..laws import LAWS, TEXT_SETTINGS_4_23
+from ..laws import TEXT_SETTINGS_4_23
+from ..registry import LAWS
 from .polar import initial_pose
 from ..simulation import SimulationResult, simulate
 
@@ -56,8 +57,8 @@ def run(law: str, reference: str, q0=Q0, *, x0: float | None = None, y0: float |
     """
     q0 = checks.pose(initial_pose(q0, x0, y0, theta0), "q0")
     t_final = checks.optional_positive(t_final, "t_final")
-    items = tuple(sorted(checks.options(params).items()))
-    return _cached(checks.law_key(law), checks.options({"reference": reference})["reference"], q0, t_final, items,
+    items = tuple(sorted(check_options(params).items()))
+    return _cached(check_law_key(law), check_options({"reference": reference})["reference"], q0, t_final, items,
                    plotting.crossings_shown())
 
 
@@ -65,9 +66,9 @@ def run(law: str, reference: str, q0=Q0, *, x0: float | None = None, y0: float |
 def _cached(law: str, reference: str, q0: tuple, t_final, items: tuple, to_crossing: bool = False) -> SimulationResult:
     # a figure and the table under it ask for the same run: simulate once (do not modify the result)
     if to_crossing:   # explorers: a run that crosses a bound is kept up to the crossing (marked)
-        return plotting.simulate_to_crossing(simulate, law, q0, t_final=t_final, reference=reference, dt=DT_OUT,
-                                             **dict(items)).freeze()  # cached: read-only
-    return simulate(law, q0, t_final=t_final, reference=reference, dt=DT_OUT, **dict(items)).freeze()  # cached
+        return plotting.frozen(plotting.simulate_to_crossing(simulate, law, q0, t_final=t_final, reference=reference,
+                                                             dt=DT_OUT, **dict(items)))
+    return plotting.frozen(simulate(law, q0, t_final=t_final, reference=reference, dt=DT_OUT, **dict(items)))
 
 
 def compact_figure(results: list[SimulationResult]) -> plt.Figure:
@@ -356,7 +357,7 @@ def progress_table(results: list[SimulationResult], labels: list[str], times=(10
                    tol: float = 0.01, window: float = 10.0) -> str:
     """Largest goal error |position| + |heading| of each run over the ``window`` seconds before each of
     ``times`` (a windowed measure: these runs oscillate, so one sample says little), and the settling time."""
-    from ..claims.measures import window_max
+    from .measures import window_max
     rows = []
     for res, lab in zip(results, labels):
         row = {"run": lab}
@@ -379,7 +380,7 @@ def e3_settling(res: SimulationResult, tol: float) -> str:
 
 def tuned_table(results: list[SimulationResult], labels: list[str]) -> str:
     """The table under Fig 4.15: e3 settling to 0.05 and 0.01, largest pose error over the last 10 s, peak inputs."""
-    from ..claims.measures import tail_max
+    from .measures import tail_max
     cols = ["run", "|e3| < 0.05 after [s]", "|e3| < 0.01 after [s]", "max pose error, last 10 s", "peak |v|",
             "peak |omega|"]
     rows = [dict(zip(cols, [lab, e3_settling(res, 0.05), e3_settling(res, 0.01), f"{tail_max(res.t, res.goal_error):.3f}",

@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..laws import get_law
+from ..registry import get_law
 from ..simulation import SimulationError, simulate
 
 __all__ = ["Criterion", "cost", "tune", "tuned", "TuningResult", "FACTORS"]

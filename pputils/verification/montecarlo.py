@@ -25,7 +25,7 @@ Gains
     kd < 2 sqrt(kn2) for (4.8)), in bounded boxes of our choosing (:data:`GAIN_RANGES`).
 
 Batch integration
-    :func:`pputils.batch.simulate_batch` integrates all poses at once. If that module is not
+    :func:`pputils.verification.batch.simulate_batch` integrates all poses at once. If that module is not
     importable, :func:`_batch_fallback` loops over :func:`pputils.simulate` (slow: small N only).
 """
 from __future__ import annotations
@@ -37,15 +37,16 @@ from typing import Callable, Mapping
 import numpy as np
 
 from .. import checks
-from ..laws import LAWS, bounded_cases, get_law, polar_laws
-from ..simulation import BoundViolation, SimulationError, _resolve_arguments, prepare, simulate
+from ..registry import LAWS, bounded_cases, get_law, law_and_reference, polar_laws
+from ..simulation import BoundViolation, SimulationError, prepare, simulate
+from .batch import check_poses, simulate_batch
 
 __all__ = ["BOUNDED", "POLAR", "GAIN_RANGES", "MAX_POSES", "MAX_DRAWS", "MIN_DRAWS", "DRAWS_PER_POSE",
            "draw_budget", "sample_poses", "sample_gains", "run_batch", "statistics",
            "certify", "gain_study", "time_to_goal_map", "MAP_MAX_POINTS"]
 
 #: (law, reference) pairs whose law guarantees a bound, as certified on the Monte Carlo page
-#: (derived from the registry: :func:`pputils.laws.bounded_cases`)
+#: (derived from the registry: :func:`pputils.registry.bounded_cases`)
 BOUNDED = bounded_cases()
 #: polar laws (time-to-goal maps), derived from the registry
 POLAR = polar_laws()
@@ -97,9 +98,9 @@ def draw_budget(n: int) -> int:
     return min(MAX_DRAWS, MIN_DRAWS + DRAWS_PER_POSE * int(n))
 
 
-def _check_arguments(law, reference, params: dict, *, bounded: bool = False) -> tuple:
+def check_arguments(law, reference, params: dict, *, bounded: bool = False) -> tuple:
     """The law, its reference and the parameters checked once, before any draw: (Law, reference, params)."""
-    L, reference, _ = _resolve_arguments(law, reference, params)
+    L, reference = law_and_reference(law, reference, params)
     params = checks.params(params, f"(law {L.key})")
     if bounded and L.bounds is None:
         raise ValueError(f"law {L.key} guarantees no performance bound, so there is no bound to certify; "
@@ -155,7 +156,7 @@ def sample_poses(law: str, n: int, seed: int, reference: str | None = None, box:
         For a bad argument (named), or when :func:`draw_budget` ``(n)`` draws did not give
         ``n`` feasible poses (the message gives the draws, the accepted poses and the reasons).
     """
-    law_obj, reference, params = _check_arguments(law, reference, params)
+    law_obj, reference, params = check_arguments(law, reference, params)
     n = checks.count(n, "n", "number of poses", cap=MAX_POSES)
     seed = checks.count(seed, "seed", "seed of the random poses", zero=True)
     box = checks.positive(box, "box")
@@ -234,48 +235,17 @@ def sample_gains(law: str, reference: str | None, n: int, seed: int) -> list[dic
 
 # ----------------------------------------------------------------------------- integration
 
-def _batch_fallback(law: str, q0s: np.ndarray, reference=None, **params) -> dict:
-    """Loop over :func:`pputils.simulate` (for small N only, when :mod:`pputils.batch` is missing)."""
-    L = get_law(law)
-    names = list(L.bounds(0.0, prepare(law, q0s[0], reference=reference, **params).p)) if L.bounds else []
-    N = len(q0s)
-    res = {"reached": np.zeros(N, bool), "time_to_goal": np.full(N, np.nan), "final_error": np.full(N, np.nan),
-           "min_margin": {k: np.full(N, np.nan) for k in names}, "violated": {k: np.zeros(N, bool) for k in names},
-           "status": np.full(N, "t_final", dtype="<U8")}
-    for i, q in enumerate(q0s):
-        try:
-            s = simulate(law, q, reference=reference, **params)
-        except BoundViolation as exc:
-            res["violated"][exc.coordinate][i] = True
-            res["status"][i] = "violated"
-            continue
-        except SimulationError:
-            res["status"][i] = "failed"
-            continue
-        res["final_error"][i] = s.goal_error[-1]
-        res["reached"][i] = s.status == "goal"
-        ttg = s.time_to_goal()
-        res["time_to_goal"][i] = np.nan if ttg is None else ttg
-        res["status"][i] = s.status
-        for k, m in s.margins().items():
-            res["min_margin"][k][i] = m["margin"]
-    return res
-
 
 def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: int = 500, **params) -> dict:
     """Simulate every pose of ``q0s`` and return the per-pose arrays (fields of ``BatchResult``).
 
-    Uses :func:`pputils.batch.simulate_batch` in chunks of ``chunk`` poses (or the slow
+    Uses :func:`pputils.verification.batch.simulate_batch` in chunks of ``chunk`` poses (or the slow
     fallback when that module is missing). Each pose is integrated with its own step, so the
     chunk size does not change the numbers; 500 poses keep every chunk well inside the batch's
-    default work budget (:data:`pputils.batch.MAX_WORK`).
+    default work budget (:data:`pputils.verification.batch.MAX_WORK`).
     """
     chunk = checks.count(chunk, "chunk", "poses per batch")
-    q0s = checks.poses(q0s, "q0s")
-    try:
-        from ..batch import simulate_batch
-    except ImportError:  # pragma: no cover - only before pputils.batch exists
-        return _batch_fallback(law, q0s, reference, **params)
+    q0s = check_poses(q0s, "q0s")
     parts = [simulate_batch(law, q0s[i:i + chunk], reference=reference, **params)
              for i in range(0, len(q0s), chunk)]
     cat = np.concatenate
@@ -287,7 +257,7 @@ def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: in
 
 # ----------------------------------------------------------------------------- statistics
 
-def _r(x: float, nd: int = 4):
+def rounded(x: float, nd: int = 4):
     return None if x is None or not np.isfinite(x) else round(float(x), nd)
 
 
@@ -321,22 +291,22 @@ def statistics(res: dict, q0s: np.ndarray, bins: np.ndarray | None = None) -> di
     for k, m in res["min_margin"].items():
         mm = np.where(artifact, np.inf, m)
         i = int(np.nanargmin(mm))
-        worst[k] = {"margin": _r(mm[i], 6), "q0": [_r(x) for x in q0s[i]]}
+        worst[k] = {"margin": rounded(mm[i], 6), "q0": [rounded(x) for x in q0s[i]]}
     out = {"n": n, "violations": viol, "n_violating": int(any_v.sum()),
-           "counterexample": [_r(x) for x in q0s[int(np.argmax(any_v))]] if any_v.any() else None,
-           "reached": int(res["reached"].sum()), "reached_fraction": _r(res["reached"].mean()),
+           "counterexample": [rounded(x) for x in q0s[int(np.argmax(any_v))]] if any_v.any() else None,
+           "reached": int(res["reached"].sum()), "reached_fraction": rounded(res["reached"].mean()),
            "at_goal": int((res["final_error"] < 0.01).sum()),
-           "at_goal_fraction": _r(np.mean(res["final_error"] < 0.01)),
-           "within_tol": int(fin.size), "within_tol_fraction": _r(fin.size / n),
-           "quantiles": {str(q): _r(np.quantile(fin, q), 3) for q in QUANTILES} if fin.size else {},
+           "at_goal_fraction": rounded(np.mean(res["final_error"] < 0.01)),
+           "within_tol": int(fin.size), "within_tol_fraction": rounded(fin.size / n),
+           "quantiles": {str(q): rounded(np.quantile(fin, q), 3) for q in QUANTILES} if fin.size else {},
            "worst_margin": worst,
            "singular_artifacts": int(artifact.sum()),
-           "singular_artifact_q0": [[_r(x) for x in q] for q in q0s[artifact][:5]],
+           "singular_artifact_q0": [[rounded(x) for x in q] for q in q0s[artifact][:5]],
            # a margin <= 0 without a reported violation anywhere else would be an integrator inconsistency
            "inconsistent": int(inconsistent.sum()),
            "status": {s: int(c) for s, c in zip(*np.unique(res["status"], return_counts=True))}}
     if bins is not None and fin.size:
-        out["histogram"] = {"edges": [_r(b, 3) for b in bins], "counts": np.histogram(fin, bins)[0].tolist()}
+        out["histogram"] = {"edges": [rounded(b, 3) for b in bins], "counts": np.histogram(fin, bins)[0].tolist()}
     return out
 
 
@@ -369,7 +339,7 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None
         For a bad argument (named), a law without a bound, or no feasible poses within
         the sampler's draw budget (see :func:`sample_poses`).
     """
-    L, ref, _ = _check_arguments(law, reference, params, bounded=True)
+    L, ref, _ = check_arguments(law, reference, params, bounded=True)
     if bins is not None:
         reals = not isinstance(bins, (str, bytes)) and np.ndim(bins) == 1 and all(checks.is_real(b) for b in bins)
         edges = np.asarray(bins, dtype=float) if reals else np.zeros(0)
@@ -381,7 +351,7 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None
     if bins is None:
         bins = np.linspace(0.0, L.t_final[ref or "none"], 31)
     out = statistics(res, q0s, bins)
-    out.update({"law": law, "reference": reference, "seed": seed, "acceptance": _r(acc)})
+    out.update({"law": law, "reference": reference, "seed": seed, "acceptance": rounded(acc)})
     return out
 
 
@@ -391,7 +361,7 @@ def gain_study(law: str, reference: str | None, n_draws: int, poses_per_draw: in
     Returns :func:`statistics` over all draws together, plus the parameters of a
     violating draw (if any).
     """
-    _check_arguments(law, reference, {})
+    check_arguments(law, reference, {})
     n_draws = checks.count(n_draws, "n_draws", "parameter draws")
     poses_per_draw = checks.count(poses_per_draw, "poses_per_draw", "poses per parameter draw", cap=MAX_POSES)
     parts, poses, bad = [], [], None
@@ -399,7 +369,7 @@ def gain_study(law: str, reference: str | None, n_draws: int, poses_per_draw: in
         q0s, _ = sample_poses(law, poses_per_draw, seed + 1 + j, reference, **p)
         res = run_batch(law, q0s, reference, **p)
         if bad is None and any(v.any() for v in res["violated"].values()):
-            bad = {k: _r(v, 6) for k, v in p.items()}
+            bad = {k: rounded(v, 6) for k, v in p.items()}
         parts.append(res)
         poses.append(q0s)
     cat = np.concatenate
@@ -446,7 +416,7 @@ def time_to_goal_map(law: str, n_grid: int = 25, headings=(0.0, 0.5 * np.pi, np.
         ``law``, the grid ``x``, the ``headings`` and ``ttg``: per heading, the rows of times
         to the goal (None where infeasible or not reached).
     """
-    _check_arguments(law, None, params)
+    check_arguments(law, None, params)
     n_grid = checks.count(n_grid, "n_grid", "grid points per side", cap=1000)
     box = checks.positive(box, "box")
     if isinstance(headings, (str, bytes)) or not hasattr(headings, "__len__") or len(headings) == 0:
@@ -463,8 +433,8 @@ def time_to_goal_map(law: str, n_grid: int = 25, headings=(0.0, 0.5 * np.pi, np.
         ttg = np.full(len(q), np.nan)
         if ok.any():
             ttg[ok] = run_batch(law, q[ok], None, **params)["time_to_goal"]
-        maps[_r(th, 6)] = [[_r(v, 3) for v in row] for row in ttg.reshape(n_grid, n_grid)]
-    return {"law": law, "x": [_r(x) for x in xs], "headings": [_r(h, 6) for h in headings], "ttg": maps}
+        maps[rounded(th, 6)] = [[rounded(v, 3) for v in row] for row in ttg.reshape(n_grid, n_grid)]
+    return {"law": law, "x": [rounded(x) for x in xs], "headings": [rounded(h, 6) for h in headings], "ttg": maps}
 
 
 def simulate_compare(law: str, q0s: np.ndarray, reference: str | None = None, fn: Callable = simulate, **params) -> dict:

@@ -205,7 +205,7 @@ def derive_dfl_linearization() -> dict:
     """Section 2.3: with v = xi, xi' = a and the inverse input map, (x'', y'') = (u1, u2).
 
     The inverse map a = u1 cos(theta) + u2 sin(theta), omega = (u2 cos(theta) - u1 sin(theta))/xi
-    is the one :func:`pputils.simulation.closed_loop` uses.
+    is the one :func:`pputils.families.closed_loop` uses.
 
     Returns
     -------
@@ -358,7 +358,7 @@ def _specs() -> dict[str, _Spec]:
 
 
 def _registry_keys() -> tuple[str, ...]:
-    from ..laws import LAWS
+    from ..registry import LAWS
     return tuple(LAWS)
 
 
@@ -537,7 +537,7 @@ def _pputils_mismatch(spec: _Spec, law_plain: tuple, V_plain, claim_plain, vals,
     pputils takes scalar parameters, so the comparison runs point by point over the first
     ``n_max`` points.
     """
-    from ..laws import LAWS
+    from ..registry import LAWS
     L = LAWS[spec.key]
     if spec.family == "tv":
         vals = dict(vals)

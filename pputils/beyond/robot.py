@@ -51,11 +51,12 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from . import checks
-from .kinematics import polar, tracking_error, wrap
-from .batch import POINT_WORK, _merge
-from .laws import get_law
-from .simulation import Setup, SimulationError, SimulationResult, _sample, closed_loop, prepare
+from .. import checks
+from ..families import closed_loop
+from ..kinematics import polar, tracking_error, unicycle, wrap
+from ..registry import get_law
+from ..simulation import Setup, SimulationError, SimulationResult, prepare, sample
+from ..verification.batch import POINT_WORK, check_poses, merge
 
 __all__ = ["Robot", "PIONEER_3DX", "IDEAL", "simulate_robot", "simulate_robot_batch", "RobotBatch",
            "wheel_speeds", "saturate", "run_work", "MAX_WORK", "LOOP_WORK"]
@@ -209,7 +210,7 @@ def check_robot(robot: Robot, dt: float, n: int | None = None) -> None:
         Number of runs of the batch: an array attribute must have 1 or ``n`` values.
     """
     if not isinstance(robot, Robot):
-        raise ValueError(f"robot must be a pputils.robot.Robot, got {type(robot).__name__}")
+        raise ValueError(f"robot must be a pputils.beyond.robot.Robot, got {type(robot).__name__}")
     dt = checks.positive(dt, "dt")
     _nonneg("wheel_radius", robot.wheel_radius, positive=True, array=False)
     _nonneg("track", robot.track, positive=True, array=False)
@@ -510,9 +511,7 @@ class _Loop:
             v, w, rates, _ = self._law(tt, yy)
             v, w = self._sat(np.where(stopped, 0.0, v), np.where(stopped, 0.0, w))
             out = np.empty_like(yy)
-            out[0] = v * np.cos(yy[2])
-            out[1] = v * np.sin(yy[2])
-            out[2] = w
+            out[0], out[1], out[2] = unicycle(yy[2], v, w)
             for i, a in enumerate(rates):
                 out[3 + i] = np.where(stopped, 0.0, a)
             return out
@@ -546,10 +545,10 @@ def run_work(t_final: float, dt: float, n: int) -> int:
     return int(round(steps)) * (LOOP_WORK + int(n))
 
 
-def _check_work(t_final: float, dt: float, n: int, max_work, price: int = 1) -> None:
+def check_work(t_final: float, dt: float, n: int, max_work, price: int = 1) -> None:
     """``ValueError`` before the run when its work would be over ``max_work`` (see :data:`MAX_WORK`).
 
-    ``price``: pose-steps one pose-step costs (:data:`pputils.batch.POINT_WORK` for a custom law
+    ``price``: pose-steps one pose-step costs (:data:`pputils.verification.batch.POINT_WORK` for a custom law
     called once per point).
     """
     checks.count(max_work, "max_work", "pose-steps")
@@ -567,7 +566,7 @@ def _check_work(t_final: float, dt: float, n: int, max_work, price: int = 1) -> 
 
 
 def _price(s: Setup) -> int:
-    """:data:`pputils.batch.POINT_WORK` for a custom law that refuses arrays (found by one evaluation), else 1."""
+    """:data:`pputils.verification.batch.POINT_WORK` for a custom law that refuses arrays (found by one evaluation), else 1."""
     per_point = getattr(s.law.control, "per_point", None)
     if per_point is None:
         return 1
@@ -609,7 +608,7 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
         reject (``q0s[i] = ...: <reason>``), or a run whose work is over ``max_work``.
     """
     law = _check_common(law, goal_tol, r_stop)
-    q0s = checks.poses(q0s, "q0s")
+    q0s = check_poses(q0s, "q0s")
     check_robot(robot, dt, len(q0s))
     goal, t_final, params = _run_args(law, goal, t_final, params)
     setups = []
@@ -618,9 +617,9 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
             setups.append(prepare(law, q0, goal, reference, t_final, **params))
         except ValueError as exc:
             raise ValueError(f"q0s[{i}] = {tuple(float(v) for v in q0)}: {exc}") from None
-    s = _merge(setups)
+    s = merge(setups)
     _check_horizon(robot, s.t_final)
-    _check_work(s.t_final, dt, len(setups), max_work, _price(s))
+    check_work(s.t_final, dt, len(setups), max_work, _price(s))
     loop = _Loop(s, robot, dt, goal_tol, r_stop)
     out, _, _ = loop.run(s.t_final)
     out.extra.update({"dt": dt, "goal_tol": goal_tol, "r_stop": r_stop, "sampled": robot.sampled})
@@ -628,7 +627,7 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
 
 
 class _Sol:
-    """What :func:`pputils.simulation._sample` reads of a run (``t_end``, ``y_end``,
+    """What :func:`pputils.simulation.sample` reads of a run (``t_end``, ``y_end``,
     ``solution()``), over the recorded fixed-step samples (linear interpolation)."""
 
     def __init__(self, t: np.ndarray, Y: np.ndarray):
@@ -691,7 +690,7 @@ def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, 
     s1 = prepare(law, q0, goal, reference, t_final, **params)
     _check_horizon(robot, s1.t_final)
     s = Setup(s1.law, s1.reference, s1.p, s1.goal, s1.q0, s1.y0[:, None], s1.t_final)
-    _check_work(s1.t_final, dt, 1, max_work, _price(s))
+    check_work(s1.t_final, dt, 1, max_work, _price(s))
     loop = _Loop(s, robot, dt, goal_tol, r_stop, record_every=int(round(ratio)))
     summary, rec, _ = loop.run(s.t_final)
     t = np.array(rec["t"])
@@ -701,7 +700,7 @@ def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, 
                "goal": f"the controller declared the goal at t = {summary.time_to_goal[0]:.6g} s",
                "t_final": f"reached t_final = {s.t_final:g} s"}[status]
     with np.errstate(all="ignore"):
-        res, t_bad = _sample(s1, _Sol(t, Y), out_dt, status, message)
+        res, t_bad = sample(s1, _Sol(t, Y), out_dt, status, message)
     if res is None:
         raise SimulationError(f"law {law.key} on the robot: the first sample is not finite", 0.0)
     n = res.t.size   # the record ends before a sample whose law quantities are not finite

@@ -4,8 +4,8 @@ The thesis ran only its polar laws in ROS and proposed the time-varying ones as 
 work. A chapter-4 law needs its reference x_d(t) (the heating function (4.4) or the
 damped oscillator (4.8)-(4.9)): in ROS it lives inside the controller node, which
 integrates it between its timer ticks. :class:`ReferenceController` does that on the
-public pieces of :mod:`pputils.turtlesim` (its :class:`~pputils.turtlesim.TurtleSim`,
-messages and :class:`~pputils.turtlesim.UnicycleVelocity`), and :func:`run_tv` is the
+public pieces of :mod:`pputils.ros.turtlesim` (its :class:`~pputils.ros.turtlesim.TurtleSim`,
+messages and :class:`~pputils.ros.turtlesim.UnicycleVelocity`), and :func:`run_tv` is the
 discrete-event loop of the two nodes.
 
 Integration of the reference between ticks (``integrator``):
@@ -15,7 +15,7 @@ Integration of the reference between ticks (``integrator``):
     the last measured one (the node knows nothing newer). The heating function depends on
     the lateral error e2, which is recomputed from the held pose and the moving x_d.
 ``"euler"``
-    one explicit Euler step from the last tick, as :class:`~pputils.turtlesim.UnicycleVelocity` does.
+    one explicit Euler step from the last tick, as :class:`~pputils.ros.turtlesim.UnicycleVelocity` does.
 
 The controller uses its own clock t (the tick time) in rho(t) and in the heating
 function's sin t. It stops (publishes zero) once |position error| + |heading error| is
@@ -30,11 +30,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import checks
-from .kinematics import to_goal_frame, tracking_error, wrap
-from .laws import get_law
-from .simulation import closed_loop
-from .turtlesim import _US, DT, TurtleSim, UnicycleVelocity, Velocity, _clock, command_of
+from .. import checks
+from ..families import closed_loop
+from ..kinematics import to_goal_frame, tracking_error, wrap
+from ..registry import get_law
+from . import turtlesim
+from .turtlesim import DT, US, TurtleSim, UnicycleVelocity, Velocity, clock, command_of
 
 __all__ = ["ReferenceController", "run_tv", "TVLog", "START", "GOAL", "break_rate"]
 
@@ -52,7 +53,7 @@ class ReferenceController(UnicycleVelocity):
     law : str
         A chapter-4 key (``4.2``, ``4.13``, ``4.17``, ``4.20``, ``4.23``).
     start, goal, reference, goal_tol, **params
-        As :class:`pputils.turtlesim.UnicycleVelocity`.
+        As :class:`pputils.ros.turtlesim.UnicycleVelocity`.
     integrator : {"rk4", "euler"}
         How the reference is advanced between ticks (see the module docstring).
     """
@@ -61,7 +62,7 @@ class ReferenceController(UnicycleVelocity):
                  integrator: str = "rk4", **params):
         if get_law(law).family != "tv":  # before the parent's checks, which would blame the reference
             raise ValueError(f"law {get_law(law).key} is not a time-varying (chapter 4) law; "
-                             "run it with pputils.turtlesim.run")
+                             "run it with pputils.ros.turtlesim.run")
         super().__init__(law, start, goal, reference, goal_tol, 0.0, **params)
         if integrator not in ("rk4", "euler"):
             raise ValueError(f"integrator must be 'rk4' or 'euler', got {integrator!r}")
@@ -171,10 +172,10 @@ def run_tv(law: str, reference: str = "heating", rate: float = 62.5, t_final: fl
     ctl = ReferenceController(law, start, goal, reference, goal_tol, integrator, **params)
     if t_final is None:
         t_final = ctl.setup.t_final
-    us = _US
+    us = US
     # the replica's clock checks: a period that rounds to 0 us, a horizon over MAX_T_FINAL or an
-    # event loop over checks.EVENT_LOOP_MAX steps or ticks is a ValueError here, before any memory
-    sim_period, ctl_period, end = _clock(rate, t_final, dt)
+    # event loop over turtlesim.EVENT_LOOP_MAX steps or ticks is a ValueError here, before any memory
+    sim_period, ctl_period, end = clock(rate, t_final, dt)
     sim = TurtleSim(start, dt=dt)
     n = end // sim_period
     rec = np.zeros((8, n + 1))
@@ -277,7 +278,7 @@ def continuous_gap(law: str, reference: str, rate: float = 62.5, **kw) -> dict:
     Returns the largest |e3_ROS - e3_continuous| and the relative margins of both
     (smallest (bound - |e3|)/bound over the run).
     """
-    from .simulation import simulate
+    from ..simulation import simulate
     entry = get_law(law)
     if entry.bounds is None:
         raise ValueError(f"law {entry.key} has no bound on e3: continuous_gap compares the margins of the "

@@ -1,6 +1,6 @@
 """Where the bounded laws' guarantees break on a robot with limits: the sweeps and their summaries.
 
-Not part of the core (it reads Parquet through :mod:`pputils.sweep`). The sweeps are
+Not part of the core (it reads Parquet through :mod:`pputils.beyond.sweep`). The sweeps are
 defined by :func:`specs`; ``scripts/limit_studies.py`` runs them (on Dask) into
 ``book/data/limits.parquet``, and the book's part "Beyond the thesis" reads that file
 through :func:`load`, :func:`scan` and :func:`grid`.
@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .laws import TEXT_SETTINGS_4_23
+from ..laws import TEXT_SETTINGS_4_23
 
 __all__ = ["CASES", "LEVELS", "MAP", "DESIGN", "specs", "load", "scan", "grid", "break_points", "design_table"]
 

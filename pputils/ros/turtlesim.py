@@ -30,9 +30,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import checks
-from .kinematics import goal_error, to_goal_frame, wrap
-from .simulation import (FAMILIES, MAX_T_FINAL, BoundViolation, closed_loop, first_arrival, prepare,
+from .. import checks
+from ..families import FAMILIES, closed_loop
+from ..kinematics import goal_error, to_goal_frame, unicycle, wrap
+from ..simulation import (MAX_T_FINAL, BoundViolation, first_arrival, prepare,
                          settling_time)
 
 __all__ = ["WINDOW", "CENTER", "DT", "TIMEOUT", "Pose", "Velocity", "Vector3", "Twist", "TurtleSim",
@@ -145,8 +146,9 @@ class TurtleSim:
         if self.t + self.dt - self.last_command > self.timeout:
             self.v = self.omega = 0.0
         self.theta = wrap(self.theta + self.omega * self.dt)
-        self.x = min(max(self.x + self.v * math.cos(self.theta) * self.dt, 0.0), WINDOW)
-        self.y = min(max(self.y + self.v * math.sin(self.theta) * self.dt, 0.0), WINDOW)
+        dx, dy, _ = unicycle(self.theta, self.v, self.omega)
+        self.x = min(max(self.x + dx * self.dt, 0.0), WINDOW)
+        self.y = min(max(self.y + dy * self.dt, 0.0), WINDOW)
         self.t += self.dt
         return self.pose
 
@@ -168,7 +170,7 @@ class UnicycleVelocity:
 
     The parameters are resolved by :func:`pputils.simulation.prepare` (so ``rho0_r = 2 r0``
     is computed from the initial pose, as ``init`` does in appendix E); the law is then
-    evaluated by :func:`pputils.simulation.closed_loop` at the measured pose. Laws with an
+    evaluated by :func:`pputils.families.closed_loop` at the measured pose. Laws with an
     internal state (the chapter-4 reference generators, the DFL integrator) integrate it
     with explicit Euler steps between calls. The performance functions rho(t) use the
     controller's own clock ``t``.
@@ -490,17 +492,17 @@ def run(law: str, rate: float = 62.5, t_final: float = 10.0, start=CENTER, goal=
         For a loop that would be degenerate or too long: a simulator step or a controller
         period under one microsecond (the loop's clock), t_final not finite, over
         :data:`pputils.simulation.MAX_T_FINAL` or shorter than one step, or more than
-        :data:`pputils.checks.EVENT_LOOP_MAX` simulator steps or controller ticks.
+        :data:`EVENT_LOOP_MAX` simulator steps or controller ticks.
     """
     if on_violation not in ("raise", "return"):
         raise ValueError(f"on_violation must be 'raise' or 'return', got {on_violation!r}")
     strict = strict or on_violation == "raise"
-    sim_period, ctl_period, end = _clock(rate, t_final, dt)
+    sim_period, ctl_period, end = clock(rate, t_final, dt)
     start = _pose(q0, start)
     ctl = UnicycleVelocity(law, start, goal, reference, goal_tol, r_stop, **params)
     sim = TurtleSim(start, dt=dt)
     node = ControllerNode(ctl, rate, message)
-    us = _US
+    us = US
     node.pose_callback(sim.pose)  # the first pose is latched before the first timer tick
     n = end // sim_period
     t = np.zeros(n + 1); xs = np.zeros(n + 1); ys = np.zeros(n + 1); th = np.zeros(n + 1)
@@ -536,20 +538,54 @@ def run(law: str, rate: float = 62.5, t_final: float = 10.0, start=CENTER, goal=
 
 
 #: the event loop's clock: integer microseconds
-_US = 1_000_000
+US = 1_000_000
 
 
-def _clock(rate: float, t_final: float, dt: float) -> tuple[int, int, int]:
+#: most simulator steps, and controller ticks, of one turtlesim run
+EVENT_LOOP_MAX = 200_000
+
+def check_clock(rate: float, dt: float, t_final: float, *, limit: int = EVENT_LOOP_MAX) -> None:
+    """A turtlesim timing its integer-microsecond event loop can run in at most ``limit`` steps and ticks.
+
+    Examples
+    --------
+    >>> check_clock(3e6, 0.016, 10.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: rate = 3e+06 Hz gives a controller period of 0.333 us, which rounds to 0 on the replica's 1 us clock: the rate must be < 2e+06 Hz
+    """
+    if not (t_final * 1e6 < 2.0 ** 62 and dt <= t_final):
+        raise ValueError(f"t_final = {t_final:g} s and dt = {dt:g} s: the horizon must hold at least one "
+                         "simulator step and fit the replica's integer microsecond clock")
+    if not round(dt * 1e6) >= 1:  # round half to even: 0.5 us rounds to 0
+        raise ValueError(f"dt = {dt:g} s rounds to 0 on the replica's 1 us clock: it must be > 5e-07 s")
+    if not 1e6 / rate < 2.0 ** 62:
+        raise ValueError(f"rate = {rate:g} Hz gives a controller period that does not fit the replica's "
+                         "integer microsecond clock: the rate must be >= 1e-12 Hz")
+    if not round(1e6 / rate) >= 1:
+        raise ValueError(f"rate = {rate:g} Hz gives a controller period of {1e6 / rate:.3g} us, which rounds to 0 "
+                         f"on the replica's 1 us clock: the rate must be < 2e+06 Hz")
+    steps = t_final / (round(dt * 1e6) / 1e6)
+    if not steps <= limit:
+        raise ValueError(f"t_final = {t_final:g} s with dt = {dt:g} s is {steps:.3g} simulator steps; "
+                         f"at most {limit:.3g} are allowed: shorten t_final or lengthen dt")
+    ticks = t_final * 1e6 / round(1e6 / rate)
+    if not ticks <= limit:
+        raise ValueError(f"t_final = {t_final:g} s at rate = {rate:g} Hz is {ticks:.3g} controller ticks; "
+                         f"at most {limit:.3g} are allowed: shorten t_final or lower the rate")
+
+
+def clock(rate: float, t_final: float, dt: float) -> tuple[int, int, int]:
     """Simulator period, controller period and end of the run in microseconds.
 
-    ``ValueError`` (from :func:`pputils.checks.event_loop`) for a timing the loop cannot run, and for
+    ``ValueError`` (from :func:`check_clock`) for a timing the loop cannot run, and for
     a horizon over :data:`pputils.simulation.MAX_T_FINAL`.
     """
     rate, t_final, dt = checks.positive(rate, "rate"), checks.positive(t_final, "t_final"), checks.positive(dt, "dt")
     if t_final > MAX_T_FINAL:
         raise ValueError(f"t_final = {t_final:g} s is over the limit MAX_T_FINAL = {MAX_T_FINAL:g} s")
-    checks.event_loop(rate, dt, t_final)
-    return int(round(dt * _US)), int(round(_US / rate)), int(round(t_final * _US))
+    check_clock(rate, dt, t_final)
+    return int(round(dt * US)), int(round(US / rate)), int(round(t_final * US))
 
 
 def _check_bounds(log: TurtleLog, ctl: UnicycleVelocity, strict: bool) -> None:

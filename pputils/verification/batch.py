@@ -2,7 +2,7 @@
 
 :func:`simulate_batch` integrates N copies of the closed loop of :func:`pputils.simulate`
 side by side, as arrays of shape (n, N): the law functions of :mod:`pputils.laws` are
-numpy-elementwise and :func:`pputils.simulation.closed_loop` accepts such a batch. It
+numpy-elementwise and :func:`pputils.families.closed_loop` accepts such a batch. It
 returns per-pose summaries (time to the goal, smallest margin to each bound, final
 error), not trajectories, which is what a Monte Carlo study needs.
 
@@ -25,10 +25,10 @@ Work budget
     A batch costs time in two ways: a fixed price per iteration of the stepping loop (six
     right-hand-side calls on small arrays, whatever the number of poses) and a price per
     *pose-step* (one trial step of one running pose). One budget covers both, for the whole
-    batch: ``max_work`` (:data:`~pputils.batch.MAX_WORK`) pose-steps, where an iteration also
+    batch: ``max_work`` (:data:`~pputils.verification.batch.MAX_WORK`) pose-steps, where an iteration also
     counts :data:`LOOP_WORK` pose-steps, so that the run time is bounded whatever the number of
     poses (~12 s on 2 quiet cores, ~22 s on 2 loaded ones, when spent). ``max_steps`` caps the iterations alone
-    (default :data:`~pputils.batch.MAX_STEPS`, what ``max_work`` allows), and a stall check
+    (default :data:`~pputils.verification.batch.MAX_STEPS`, what ``max_work`` allows), and a stall check
     starts after :data:`STALL_AFTER` iterations. A spent budget ends the batch with a
     :class:`~pputils.SimulationError` that names the budget, the slowest pose and the likely
     cause; its ``result`` is the :class:`BatchResult` so far (the poses still running have
@@ -46,12 +46,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from typing import Mapping
+
 import numpy as np
 
-from . import checks
-from .kinematics import goal_error
-from .laws import get_law
-from .simulation import FAMILIES, R_MIN, BoundViolation, Setup, SimulationError, closed_loop, prepare
+from .. import checks
+from ..families import FAMILIES, R_MIN, closed_loop
+from ..kinematics import goal_error, unicycle
+from ..registry import get_law
+from ..simulation import BoundViolation, Setup, SimulationError, prepare
 
 #: polar laws: interior stages closer than this to the goal are left out of the margins (the
 #: polar angles of a trial point that close are meaningless; simulate() stops at R_MIN by an event)
@@ -78,6 +81,8 @@ LOOP_WORK = 250
 #: iterations over its four sign groups, 8 s on 2 loaded cores); 1,000 poses of it use 3.5e6, the
 #: other bounded laws at most 2.3e6 per 1,000 poses (4.17 with heating).
 MAX_WORK = 5_000_000
+#: largest output grid (every grid point of every pose is visited in Python)
+MAX_SAMPLES = 100_000
 #: the price of one pose-step of a custom law that is called once per point (written with
 #: :mod:`math`, it refuses arrays), in pose-steps of a law that takes arrays: measured ~80x
 #: (a Python call and a parameter dict per point and stage), so such a batch spends its budget
@@ -179,7 +184,7 @@ def _prepare_all(law, q0s: np.ndarray, goal, reference, t_final, params) -> list
     return setups
 
 
-def _merge(setups: list[Setup]) -> Setup:
+def merge(setups: list[Setup]) -> Setup:
     """One Setup for a group: parameters equal across the group stay floats, the others become arrays."""
     first = setups[0]
     p = {}
@@ -210,9 +215,7 @@ def _rates(s: Setup, t: float, y: np.ndarray):
     """Right-hand side of the batch and the law's coordinates: (dy (n, M), v, omega, coords)."""
     v, w, aux, coords = closed_loop(s, t, y)
     dy = np.empty_like(y)
-    dy[0] = v * np.cos(y[2])
-    dy[1] = v * np.sin(y[2])
-    dy[2] = w
+    dy[0], dy[1], dy[2] = unicycle(y[2], v, w)
     for i, a in enumerate(aux):
         dy[3 + i] = a
     return dy, v, w, coords
@@ -442,6 +445,29 @@ def _hermite(y0: np.ndarray, y1: np.ndarray, f0: np.ndarray, f1: np.ndarray, h, 
 
 # ----------------------------------------------------------------------------- API
 
+def check_poses(value, name: str) -> np.ndarray:
+    """A batch of poses as a new float array of shape (N, 3), N >= 1, all finite."""
+    if isinstance(value, (str, bytes, Mapping)) or value is None:
+        raise ValueError(f"{name} must be an array of shape (N, 3) of finite real numbers, got {value!r}")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):  # ragged nesting
+        raise ValueError(f"{name} must be an array of shape (N, 3) of finite real numbers") from None
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] == 0:
+        raise ValueError(f"{name} must have shape (N, 3) with N >= 1, got {arr.shape}")
+    if not isinstance(value, np.ndarray) or arr.dtype.kind not in "iuf":
+        # nested lists: numpy turns True into 1 and 1j into a complex array; name the first bad entry
+        for i, row in enumerate(value if not isinstance(value, np.ndarray) else arr.tolist()):
+            for j, v in enumerate(row):
+                checks.real(v, f"{name}[{i}, {j}]")
+    arr = arr.astype(float)
+    bad = np.argwhere(~np.isfinite(arr))
+    if bad.size:
+        i, j = (int(v) for v in bad[0])
+        raise ValueError(f"{name}[{i}, {j}] = {arr[i, j]!r} must be a finite real number")
+    return arr
+
+
 def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0), reference: str | None = None, *,
                    dt: float = 0.01, stop_tol: float = 1e-3, tol: float = 0.01, rtol: float = RTOL,
                    atol: float = ATOL, on_violation: str = "return", max_steps: int = MAX_STEPS,
@@ -451,7 +477,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     Parameters
     ----------
     law : str or Law
-        Law key (``"3.16"``) or :class:`~pputils.laws.Law`.
+        Law key (``"3.16"``) or :class:`~pputils.registry.Law`.
     q0s : array_like, (N, 3)
         Initial poses (x0, y0, theta0) in the world frame.
     t_final, goal, reference, **params
@@ -476,12 +502,12 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
         earliest crossing, with the :class:`BatchResult` in ``.result``.
     max_steps : int
         Largest number of iterations of the stepping loop, over the whole batch (default
-        :data:`~pputils.batch.MAX_STEPS`), before the batch is given up with a
+        :data:`~pputils.verification.batch.MAX_STEPS`), before the batch is given up with a
         :class:`~pputils.SimulationError` naming the likely cause.
     max_work : int
         Work budget in pose-steps: trial steps summed over the running poses plus
         :data:`LOOP_WORK` per iteration, over the whole batch (default
-        :data:`~pputils.batch.MAX_WORK`, 1.85 times what the Monte Carlo study's chunk of 500
+        :data:`~pputils.verification.batch.MAX_WORK`, 1.85 times what the Monte Carlo study's chunk of 500
         poses of (2.19) uses). A batch of many thousands of poses may need a larger value, or
         splitting.
 
@@ -494,7 +520,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     ValueError
         For ``q0s`` of the wrong shape, or naming the index of the first infeasible pose
         (``q0s[i] = ...: <reason>``), or a bad parameter, or t_final / dt over
-        :data:`pputils.checks.BATCH_MAX_SAMPLES`.
+        :data:`MAX_SAMPLES`.
     BoundViolation
         With ``on_violation="raise"``, for the earliest bound crossing.
     SimulationError
@@ -503,7 +529,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
         any not started) have status ``"budget"``.
     """
     law = get_law(law)
-    q0s, goal = checks.poses(q0s, "q0s"), checks.pose(goal, "goal")
+    q0s, goal = check_poses(q0s, "q0s"), checks.pose(goal, "goal")
     t_final = checks.optional_positive(t_final, "t_final")
     dt, stop_tol, tol, rtol, atol = (checks.positive(v, n) for v, n in (
         (dt, "dt"), (stop_tol, "stop_tol"), (tol, "tol"), (rtol, "rtol"), (atol, "atol")))
@@ -513,7 +539,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     max_steps = checks.count(max_steps, "max_steps", "iterations of the stepping loop")
     max_work = checks.count(max_work, "max_work", "pose-steps")
     setups = _prepare_all(law, q0s, goal, reference, t_final, params)
-    checks.sample_count(setups[0].t_final, dt, limit=checks.BATCH_MAX_SAMPLES, why="run time")
+    checks.sample_count(setups[0].t_final, dt, limit=MAX_SAMPLES, why="run time")
     t_end = setups[0].t_final
     N, n = q0s.shape[0], setups[0].y0.size
     names = list(law.bounds(0.0, setups[0].p)) if law.bounds is not None else []
@@ -530,7 +556,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
             status[idx], t_stop[idx], final[idx] = "budget", 0.0, np.stack([setups[i].y0 for i in idx])
             continue
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # non-finite stages are handled
-            g = _run_group(_merge([setups[i] for i in idx]), t_end, tol, stop_tol, rtol, atol, dt, budget)
+            g = _run_group(merge([setups[i] for i in idx]), t_end, tol, stop_tol, rtol, atol, dt, budget)
         ttg[idx], t_stop[idx], status[idx], final[idx] = g["ttg"], g["t_stop"], g["status"], g["final"]
         for k in names:
             margin[k][idx], violated[k][idx] = g["margin"][k], g["violated"][k]

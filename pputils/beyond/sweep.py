@@ -1,4 +1,4 @@
-"""Grid and Monte Carlo sweeps of :func:`pputils.robot.simulate_robot_batch`, serially or on Dask.
+"""Grid and Monte Carlo sweeps of :func:`pputils.beyond.robot.simulate_robot_batch`, serially or on Dask.
 
 Not part of the core: ``import pputils`` does not import this module, and this module
 imports Dask (``dask.distributed``) only inside :func:`run_sweep` when a cluster is used,
@@ -12,7 +12,7 @@ A *spec* is a plain dict (JSON on the command line)::
      "robot": {"control_period": 0.01, "omega_max": null},
      "t_final": 20, "dt": 0.001, "goal_tol": 0.01, "seed": 0, "study": "my-sweep"}
 
-``grid`` names robot attributes (:class:`pputils.robot.Robot`) or law parameters; the sweep
+``grid`` names robot attributes (:class:`pputils.beyond.robot.Robot`) or law parameters; the sweep
 runs every combination of the grid for every case and every start. ``starts`` is either
 ``{"n", "seed", "box"}`` (seeded feasible poses of
 :func:`pputils.verification.montecarlo.sample_poses`, drawn per case) or
@@ -39,7 +39,7 @@ task's noise seed is ``seed + task index``, so the rows do not depend on where o
 which order the tasks ran: a sweep on a cluster equals the same sweep run serially.
 
 Work budget: every task is one robot batch, whose work (steps x (LOOP_WORK + columns), see
-:func:`pputils.robot.run_work`) must fit :data:`pputils.robot.MAX_WORK`; :func:`expand` checks
+:func:`pputils.beyond.robot.run_work`) must fit :data:`pputils.beyond.robot.MAX_WORK`; :func:`expand` checks
 every task before any runs and refuses the spec with a ``ValueError`` naming the task and what
 to change (a smaller ``chunk``, fewer starts, a shorter ``t_final`` or a larger ``dt``).
 The whole sweep has a budget too: the sum of the tasks' work must fit ``max_work`` (a spec key
@@ -47,7 +47,7 @@ or an argument of :func:`run_sweep`, default :data:`SWEEP_MAX_WORK`), also check
 before the random starts are drawn.
 
 The result is a table, one row per (case, combination, start), with the settings in its
-columns and the per-run summary of :class:`pputils.robot.RobotBatch`; the spec and the
+columns and the per-run summary of :class:`pputils.beyond.robot.RobotBatch`; the spec and the
 package versions are stored beside it (Parquet schema metadata under ``pputils_sweep``).
 """
 from __future__ import annotations
@@ -60,10 +60,11 @@ from dataclasses import fields
 
 import numpy as np
 
-from . import checks
-from .robot import MAX_WORK, PIONEER_3DX, Robot, _check_work, run_work, simulate_robot_batch
-from .simulation import _resolve_arguments
-from .verification.montecarlo import MAX_POSES
+from .. import checks
+from ..registry import law_and_reference
+from ..verification.batch import check_poses
+from .robot import MAX_WORK, PIONEER_3DX, Robot, check_work, run_work, simulate_robot_batch
+from ..verification.montecarlo import MAX_POSES
 
 __all__ = ["expand", "run_task", "run_sweep", "write_parquet", "read_parquet", "ROBOT_FIELDS", "SWEEP_MAX_WORK"]
 
@@ -79,8 +80,8 @@ ZERO_WHEN_OFF = ("delay", "tau", "noise_xy", "noise_theta", "noise")
 #: robot attributes (and shorthands) for which null means "no limit" / continuous control
 NONE_ALLOWED = ("wheel_speed_max", "omega_max", "accel_max", "speed_scale", "control_period")
 #: default total work of one sweep, in pose-steps: the sum over its tasks of
-#: :func:`pputils.robot.run_work` (t_final, dt, robot combinations x starts). The specs of
-#: :func:`pputils.limit_studies.specs` need (measured) 4.3e7 (each one-limit scan of the polar
+#: :func:`pputils.beyond.robot.run_work` (t_final, dt, robot combinations x starts). The specs of
+#: :func:`pputils.beyond.limit_studies.specs` need (measured) 4.3e7 (each one-limit scan of the polar
 #: laws), 8.3e7 (those of the chapter-4 laws), 1.74e8 (map-polar), 2.70e8 (design-polar),
 #: 2.08e8 (design-tv) and 3.36e8 (map-tv, the largest); the default is ~1.5 times that. At
 #: ~15 s per 3.2e7 pose-steps on 2 quiet cores, a sweep at the budget runs ~4 min serially.
@@ -130,7 +131,7 @@ def _check_spec(spec: dict, max_work=None) -> dict:
         raise ValueError(f"starts.n = {str(starts['n'])[:20]}{'...' if len(str(starts['n'])) > 20 else ''} is over "
                          f"the limit MAX_POSES = {MAX_POSES} of the start sampler")
     if "poses" in starts:
-        checks.poses(starts["poses"], "starts.poses")
+        check_poses(starts["poses"], "starts.poses")
     extra = sorted(set(map(str, starts)) - {"n", "seed", "box", "poses"})
     if extra:
         raise ValueError(f"unknown key(s) {', '.join(extra)} in starts; known: n, seed, box, poses")
@@ -164,10 +165,7 @@ def _check_case(case, index: int) -> dict:
     extra = sorted(set(map(str, case)) - {"law", "reference", "params"})
     if extra:
         raise ValueError(f"{where} has unknown key(s) {', '.join(extra)}; known: law, reference, params")
-    try:
-        law = checks.law_key(case["law"])
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from None
+    law = case["law"]
     reference = case.get("reference")
     if reference is not None and not isinstance(reference, str):
         raise ValueError(f"{where}: reference = {reference!r} must be a string ('heating', 'oscillator') or absent")
@@ -177,7 +175,7 @@ def _check_case(case, index: int) -> dict:
     if not isinstance(params, dict):
         raise ValueError(f"{where}: params = {params!r} must be a dict of parameter name -> number")
     try:
-        L, _, _ = _resolve_arguments(law, reference, params)
+        L, _ = law_and_reference(law, reference, params)
         checks.params(params, f"(law {L.key})")
     except ValueError as exc:
         raise ValueError(f"{where}: {exc}") from None
@@ -237,7 +235,7 @@ def _count(value) -> bool:
 def _starts(case: dict, starts: dict) -> np.ndarray:
     if "poses" in starts:
         return np.asarray(starts["poses"], dtype=float).reshape(-1, 3)
-    from .verification.montecarlo import sample_poses
+    from ..verification.montecarlo import sample_poses
     q, _ = sample_poses(case["law"], starts["n"], starts.get("seed", 0), reference=case.get("reference"),
                         box=starts.get("box", 2.0), **case.get("params", {}))
     return q
@@ -262,7 +260,7 @@ def expand(spec: dict, max_work: int | None = None) -> list[dict]:
     Raises
     ------
     ValueError
-        For a bad spec (the entry is named), a task over :data:`pputils.robot.MAX_WORK`, a
+        For a bad spec (the entry is named), a task over :data:`pputils.beyond.robot.MAX_WORK`, a
         sweep over ``max_work`` (both checked before any start is drawn), or random starts
         the sampler cannot find (:func:`pputils.verification.montecarlo.sample_poses`).
     """
@@ -274,7 +272,7 @@ def expand(spec: dict, max_work: int | None = None) -> list[dict]:
     n_starts = len(s["starts"]["poses"]) if "poses" in s["starts"] else int(s["starts"]["n"])
     for ci, case in enumerate(s["cases"]):  # law-parameter names of the grid, before any work
         try:
-            _resolve_arguments(case["law"], case.get("reference"), dict(zip(law_names, law_combos[0])))
+            law_and_reference(case["law"], case.get("reference"), dict(zip(law_names, law_combos[0])))
         except ValueError as exc:
             raise ValueError(f"sweep grid, case {ci}: {exc}") from None
     _check_sweep_work(s, len(robot_combos), len(law_combos), n_starts)
@@ -298,7 +296,7 @@ def _t_final(case: dict, s: dict) -> float:
     """The horizon of a case's runs: the spec's, else the law's own (for its reference)."""
     if s["t_final"] is not None:
         return s["t_final"]
-    law, reference, _ = _resolve_arguments(case["law"], case.get("reference"), {})
+    law, reference = law_and_reference(case["law"], case.get("reference"))
     return float(law.t_final[reference or "none"])
 
 
@@ -321,10 +319,10 @@ def _check_sweep_work(s: dict, n_robot: int, n_law: int, n_starts: int) -> None:
 
 
 def _check_task_work(case: dict, q0s: np.ndarray, s: dict, n_combos: int, index: int) -> None:
-    """``ValueError`` naming the task when its robot batch would be over :data:`pputils.robot.MAX_WORK`."""
+    """``ValueError`` naming the task when its robot batch would be over :data:`pputils.beyond.robot.MAX_WORK`."""
     t_final = _t_final(case, s)
     try:
-        _check_work(t_final, s["dt"], n_combos * len(q0s), MAX_WORK)
+        check_work(t_final, s["dt"], n_combos * len(q0s), MAX_WORK)
     except ValueError as exc:
         raise ValueError(f"sweep task {index} (law {case['law']}, {n_combos} robot combination(s) x {len(q0s)} "
                          f"start(s)): {exc}; a smaller 'chunk' or fewer starts cut the task") from None
@@ -439,7 +437,7 @@ def run_sweep(spec: dict, scheduler: str | None = None, workers: int | None = No
     threads_per_worker, processes : optional
         Of the local cluster (``processes=False``: threads in this process, for tests).
     max_work : int, optional
-        Budget of the whole sweep in pose-steps (sum of :func:`pputils.robot.run_work` over
+        Budget of the whole sweep in pose-steps (sum of :func:`pputils.beyond.robot.run_work` over
         the tasks); default the spec's ``max_work``, else :data:`SWEEP_MAX_WORK`. A sweep over
         it is refused before anything runs.
 
@@ -469,7 +467,7 @@ def _versions() -> dict:
     import numpy
     import scipy
 
-    from . import __version__
+    from .. import __version__
     return {"pputils": __version__, "numpy": numpy.__version__, "scipy": scipy.__version__}
 
 
@@ -503,7 +501,7 @@ def read_parquet(path: str) -> tuple[dict, dict]:
 
 def _certify_chunk(args: tuple) -> dict:
     law, q0s, reference, params = args
-    from .verification.montecarlo import run_batch
+    from ..verification.montecarlo import run_batch
     return run_batch(law, np.asarray(q0s, dtype=float), reference, **params)
 
 
@@ -518,8 +516,8 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, *, chunk:
     its own step, so a pose's result does not depend on the chunk it is in; the tests check
     the equality). Returns the certification dict plus ``"dask"``: mode, workers, wall time.
     """
-    from .verification.montecarlo import _check_arguments, _r, sample_poses, statistics
-    L, ref, _ = _check_arguments(law, reference, params, bounded=True)
+    from ..verification.montecarlo import check_arguments, rounded, sample_poses, statistics
+    L, ref, _ = check_arguments(law, reference, params, bounded=True)
     chunk = checks.count(chunk, "chunk", "poses per Dask task")
     q0s, acc = sample_poses(law, n, seed, reference, **params)
     items = [(law, q0s[i:i + chunk].tolist(), reference, params) for i in range(0, len(q0s), chunk)]
@@ -532,6 +530,6 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, *, chunk:
            "violated": {k: cat([p["violated"][k] for p in parts]) for k in parts[0]["violated"]}}
     bins = np.linspace(0.0, L.t_final[ref or "none"], 31)
     out = statistics(res, q0s, bins)
-    out.update({"law": law, "reference": reference, "seed": seed, "acceptance": _r(acc)})
+    out.update({"law": law, "reference": reference, "seed": seed, "acceptance": rounded(acc)})
     out["dask"] = {**where, "wall_s": round(time.perf_counter() - t0, 3), "chunks": len(items)}
     return out

@@ -1,0 +1,166 @@
+"""The stepping loop behind :func:`pputils.simulate`, and the table of the ways a run ends.
+
+:func:`step` advances a ``scipy.integrate`` solver exactly as ``solve_ivp(dense_output=True,
+events=...)`` does (the same calls in the same order, so the same numbers; a test pins it) and
+adds, after every accepted step, a check that the state and the inputs are finite and a work
+budget. A non-finite value is an evaluation whose result is not finite, or one that raised an
+:class:`ArithmeticError` (ZeroDivisionError, OverflowError: where numpy would give inf or nan);
+any other exception propagates.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau
+from scipy.optimize import brentq
+
+#: ``solve_ivp`` method names and the solver classes they stand for
+METHODS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+_EXPLICIT = (RK23, RK45, DOP853)
+_EPS = np.finfo(float).eps  # event times are located to 4 EPS, as solve_ivp does
+
+#: Every way a run ends: its name -> (status of the result, message). The messages are formatted with
+#: the run's facts (law, t, t_final, the bound, the budget...) by :func:`outcome`.
+OUTCOMES = {
+    "t_final": ("t_final", "reached t_final = {t_final:g} s"),
+    "goal": ("goal", "at rest at the goal within {stop_tol:g} at t = {t:.6g} s"),
+    "singular": ("singular", "stopped at r = {r_min:g} (polar coordinates singular) at t = {t:.6g} s"),
+    "bound": ("violated", "law {law}: {name} reached its bound ({lo:.6g}, {hi:.6g}) at t = {t:.6g} s{eq}"),
+    "pressed": ("violated", "law {law}: {name} reached its bound ({lo:.6g}, {hi:.6g}) at t = {t:.6g} s{eq}; the law "
+                "is not defined past it, so the integration stopped there ({why})"),
+    "budget": ("failed", "law {law}: work budget of max_evals = {max_evals} right-hand-side evaluations spent at "
+               "t = {t_fail:.6g} s of t_final = {t_final:g} s ({n_steps} steps): {cause}"),
+    "pace": ("failed", "law {law}: the run stalled: {n_eval} right-hand-side evaluations reached only "
+             "t = {t_fail:.3g} s of t_final = {t_final:g} s, a pace that would need over {pace:.0e} (the budget "
+             "max_evals is {max_evals}): {cause}"),
+    "collapse": ("failed", "law {law}: integration stopped at t = {t_fail:.6g} s (the step size collapsed): the state "
+                 "is at a singular point or a barrier, or the closed loop is stiff there, most likely a gain is too "
+                 "large{largest}"),
+    "nonfinite": ("failed", "law {law}: the state or the input became non-finite between t = {t:.6g} s and "
+                  "{t_fail:.6g} s; the last finite state is at t = {t:.6g} s"),
+    "nonfinite_sample": ("failed", "law {law}: non-finite value (input, coordinate or Lyapunov function V) at "
+                         "t = {t_fail:.6g} s{kept}"),
+}
+
+
+def outcome(name: str, **facts) -> tuple[str, str]:
+    """(status, message) of the outcome ``name`` of :data:`OUTCOMES`."""
+    status, text = OUTCOMES[name]
+    return status, text.format(**facts)
+
+
+@dataclass
+class Run:
+    """What :func:`step` did: the accepted steps, why it stopped, and the work it took."""
+
+    ts: list
+    interpolants: list
+    alt_segment: bool
+    y_end: np.ndarray
+    event: int | None = None     # index of the terminal event that stopped the run
+    failure: str | None = None   # "nonfinite", "collapse", "budget" or "pace" (keys of OUTCOMES)
+    t_fail: float = math.nan
+    n_eval: int = 0              # right-hand-side evaluations, Jacobians included
+    n_steps: int = 0             # accepted steps
+    nfev: int = 0                # the solver's own count (what solve_ivp reports)
+    switched: str = ""           # set when an implicit solver accepted a non-finite step
+
+    @property
+    def t_end(self) -> float:
+        return float(self.ts[-1])
+
+    def solution(self) -> OdeSolution:
+        return OdeSolution(self.ts, self.interpolants, alt_segment=self.alt_segment)
+
+
+
+def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol, events: list,
+         inputs: Callable, max_evals: int) -> Run:
+    """Integrate y' = f(t, y) from t = 0 to ``t_final`` as ``solve_ivp`` does, checking every step.
+
+    ``events`` are terminal, direction -1 (``solve_ivp``'s event convention); ``inputs(t, y)`` gives
+    the law's (v, omega) there. A step whose state or inputs are not finite ends the run for the
+    explicit methods, which reject such steps by themselves; LSODA, BDF and Radau may accept one:
+    then the step is dropped and the run goes on from the last finite state with DOP853, which
+    rejects them (``Run.switched`` says so; the result's message repeats it). Over ``max_evals``
+    evaluations the run ends ("budget"), as does, once a twentieth is spent, a pace that would
+    need over 100 budgets ("pace": a stalled, stiff run).
+    """
+    work = {"n": 0, "nonfinite": False}
+
+    def fun(t, y):
+        work["n"] += 1
+        out = f(t, y)
+        work["nonfinite"] = work["nonfinite"] or not np.isfinite(out).all()
+        return out
+
+    cls = METHODS.get(method, method) if isinstance(method, str) else method
+    if isinstance(cls, str) or not (isinstance(cls, type) and issubclass(cls, OdeSolver)):
+        raise ValueError(f"method must be one of {', '.join(METHODS)} (or an OdeSolver class), got {method!r}")
+    solver = cls(fun, 0.0, y0, t_final, rtol=rtol, atol=atol)
+    run = Run(ts=[0.0], interpolants=[], alt_segment=cls in (BDF, LSODA), y_end=y0)
+    g = np.asarray([ev(0.0, y0) for ev in events])
+    y_prev = y0
+    while True:
+        work["nonfinite"] = False
+        try:
+            solver.step()
+            stepped = True
+        except (ValueError, np.linalg.LinAlgError):  # an implicit solver factorising a non-finite Jacobian
+            if not work["nonfinite"]:
+                raise
+            stepped = False
+        run.n_eval, run.nfev = work["n"], int(solver.nfev)
+        if stepped and solver.status == "failed":
+            run.failure, run.t_fail = "collapse", float(solver.t)
+            return run
+        t_old, t, y = (solver.t_old, solver.t, solver.y) if stepped else (run.ts[-1], float(solver.t), None)
+        if y is None or not _finite_inputs(inputs, t, y):
+            if cls in _EXPLICIT or run.switched:
+                run.failure, run.t_fail = "nonfinite", float(t)
+                return run
+            run.switched = (f"{cls.__name__} accepted a non-finite step at t = {t:.6g} s; "
+                            f"continued with DOP853 from t = {t_old:.6g} s")
+            cls = DOP853
+            solver = DOP853(fun, t_old, y_prev, t_final, rtol=rtol, atol=atol)
+            continue
+        run.n_steps += 1
+        sol = solver.dense_output()
+        run.interpolants.append(sol)
+        g_new = np.asarray([ev(t, y) for ev in events])
+        active = np.nonzero((g >= 0) & (g_new <= 0))[0]  # direction -1 crossings (find_active_events)
+        if active.size:
+            roots = np.asarray([brentq(lambda tt, ev=events[i]: ev(tt, sol(tt)), t_old, t,
+                                       xtol=4 * _EPS, rtol=4 * _EPS) for i in active])
+            first = int(np.argsort(roots)[0])  # every event is terminal: the earliest stops the run
+            run.event, t = int(active[first]), float(roots[first])
+            y = sol(t)
+        g = g_new
+        if len(run.ts) > 1 and run.ts[-1] == t:
+            run.interpolants.pop()
+        else:
+            run.ts.append(t)
+        run.y_end, y_prev = y, solver.y
+        run.n_eval, run.nfev = work["n"], int(solver.nfev)  # dense output may evaluate f too (DOP853)
+        if run.event is not None or solver.status == "finished":
+            return run
+        if work["n"] > max_evals:
+            run.failure, run.t_fail = "budget", float(t)
+            return run
+        if work["n"] > max_evals // 20 and work["n"] * t_final > 100.0 * max_evals * t:
+            run.failure, run.t_fail = "pace", float(t)
+            return run
+
+
+def _finite_inputs(inputs: Callable, t: float, y: np.ndarray) -> bool:
+    values = y.tolist()
+    if not all(map(math.isfinite, values)):
+        return False
+    try:
+        v, w = inputs(t, y)[:2]
+    except ArithmeticError:
+        return False
+    return math.isfinite(float(v)) and math.isfinite(float(w))
