@@ -46,9 +46,9 @@ OUTCOMES = {
 }
 
 
-def outcome(name: str, **facts) -> tuple[str, str]:
-    """(status, message) of the outcome ``name`` of :data:`OUTCOMES`."""
-    status, text = OUTCOMES[name]
+def outcome(kind: str, **facts) -> tuple[str, str]:
+    """(status, message) of the outcome ``kind`` of :data:`OUTCOMES`."""
+    status, text = OUTCOMES[kind]
     return status, text.format(**facts)
 
 

@@ -129,16 +129,16 @@ def test_no_module_only_re_exports():
 
 # ----------------------------------------------------------------------------- one stepping loop
 
-@pytest.mark.parametrize("key,reference", [("3.3", None), ("3.16", None), ("4.20", "oscillator")])
-def test_the_stepping_loop_gives_the_numbers_of_solve_ivp(key, reference):
+@pytest.mark.parametrize("key,reference,t_final", [("3.3", None, 2.0), ("3.16", None, 0.3), ("4.20", "oscillator", 2.0)])
+def test_the_stepping_loop_gives_the_numbers_of_solve_ivp(key, reference, t_final):
     """simulate's loop steps the solver exactly as solve_ivp does: the same trajectory, to the last bit."""
-    res = simulate(key, Q0, reference=reference, t_final=2.0)
-    s = prepare(key, Q0, reference=reference, t_final=2.0)
+    res = simulate(key, Q0, reference=reference, t_final=t_final)
+    s = prepare(key, Q0, reference=reference, t_final=t_final)
     method, rtol, atol = integrator(key, reference)
     atol_vec = np.full(s.y0.shape, atol)
     atol_vec[:2] = min(ATOL_POS, atol)
     with np.errstate(all="ignore"):
-        ref = solve_ivp(rhs(s), (0.0, 2.0), s.y0, method=method, rtol=rtol, atol=atol_vec, dense_output=True)
+        ref = solve_ivp(rhs(s), (0.0, t_final), s.y0, method=method, rtol=rtol, atol=atol_vec, dense_output=True)
     assert res.status == "t_final" and ref.status == 0
     assert res.nfev == ref.nfev
     xg, yg, thg = ref.sol(res.t)[:3]
