@@ -9,7 +9,7 @@ NB ?=
 # extra JupyterLab options, e.g. `make lab LAB_ARGS="--no-browser --port 8890"`
 LAB_ARGS ?=
 
-.PHONY: venv assets book pdf browser test bench notebooks lab claims-data clean distclean
+.PHONY: venv assets book pdf browser test test-fast bench notebooks lab claims-data clean distclean
 
 venv: $(VENV)/.stamp
 
@@ -39,9 +39,14 @@ pdf: venv assets
 browser: venv
 	bash $(ROOT)/scripts/browser.sh
 
-# Unit tests, book build, notebook outputs (nbval), browser suite.
+# Unit tests and doctests, book build (executes every notebook once), saved notebook outputs
+# compared with that run (nbval), PDF, browser suite; a table of stage times at the end.
 test: venv assets
 	bash $(ROOT)/scripts/test.sh
+
+# The edit-run loop: unit tests and doctests only, on 2 processes (a few minutes).
+test-fast: venv
+	bash $(ROOT)/scripts/test.sh fast
 
 # Benchmarks (not part of the tests): prints the table, writes book/data/bench.{json,md}.
 bench: venv

@@ -1,27 +1,109 @@
-"""nbval (``pytest --nbval book``): when a cell's output differs from the one saved in the
-notebook, say which cell it is as Jupyter shows it and how to refresh the saved outputs.
+"""nbval on the book's notebooks, and the same comparison without a second execution.
 
-nbval names a cell ``Cell N`` (N counts code cells from 0); a student looks for the ``[n]``
-that Jupyter prints beside it, or for the first line of its code.
+``pytest --nbval book`` runs every notebook in a kernel and compares each cell's outputs with
+the saved ones. ``pytest --nbval-saved-run _build/jupyter_execute book`` compares the saved
+outputs with those of the run the book build has just made (``_build/jupyter_execute/book/*.ipynb``,
+written by myst-nb), so that ``make test`` executes each notebook once. Both use nbval's own
+collection and comparison: its cell markers (``# NBVAL_IGNORE_OUTPUT``, ``# NBVAL_SKIP``, ...)
+and the equivalent cell tags (``nbval-ignore-output``, ``nbval-skip``, ...), its list of
+outputs not compared (PNG, widget views, metadata), its stream merging.
+
+When a cell's outputs differ, the report says which cell it is as Jupyter shows it and how
+to refresh the saved outputs: nbval names a cell ``Cell N`` (N counts code cells from 0); a
+student looks for the ``[n]`` that Jupyter prints beside it, or for the first line of its code.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
+import nbformat
 import pytest
+from nbval.plugin import IPyNbCell, IPyNbFile, coalesce_streams
 
 ROOT = Path(__file__).resolve().parents[1]
 _failed: list[str] = []
 
 
+def pytest_addoption(parser):
+    parser.getgroup("nbval").addoption(
+        "--nbval-saved-run", metavar="DIR", default=None,
+        help="compare each notebook's saved outputs with those of an executed copy under DIR "
+             "(same path relative to the project root, e.g. the book build's _build/jupyter_execute) "
+             "instead of running it")
+
+
+def _rel(path) -> Path:
+    path = Path(str(path)).resolve()
+    try:
+        return path.relative_to(ROOT)
+    except ValueError:
+        return path
+
+
+def pytest_configure(config):
+    if config.getoption("nbval_saved_run") and (config.option.nbval or config.option.nbval_lax):
+        raise pytest.UsageError("--nbval-saved-run compares without running: leave out --nbval")
+
+
+def pytest_collect_file(file_path, parent):
+    run = parent.config.getoption("nbval_saved_run")
+    if run and file_path.suffix == ".ipynb":
+        return SavedRunFile.from_parent(parent, path=file_path, run=Path(run))
+
+
+class SavedRunFile(IPyNbFile):
+    """A notebook whose cells are checked against an executed copy, with no kernel."""
+
+    def __init__(self, *args, run: Path, **kwargs):
+        super().__init__(*args, **kwargs)
+        rel = _rel(self.fspath)
+        self.run_path = (run / rel) if not rel.is_absolute() else (run / rel.name)
+        self.run_cells: list | None = None
+
+    def setup(self):
+        self.setup_sanitize_files()
+        if not self.run_path.is_file():
+            raise FileNotFoundError(f"{_rel(self.fspath)} has no executed copy {self.run_path}: "
+                                    f"the book build did not run it")
+        run = nbformat.read(str(self.run_path), as_version=4)
+        self.run_cells = [c for c in run.cells if c.cell_type == "code"]
+
+    def collect(self):
+        for item in super().collect():
+            yield SavedRunCell.from_parent(self, name=item.name, cell_num=item.cell_num, cell=item.cell,
+                                           options=item.options)
+
+    def teardown(self):
+        pass
+
+
+class SavedRunCell(IPyNbCell):
+    """nbval's checks of one cell (errors, unrun reference with outputs, outputs), on the executed copy."""
+
+    def runtest(self):
+        if self.options["skip"]:
+            pytest.skip()
+        cells = self.parent.run_cells
+        if self.cell_num >= len(cells) or cells[self.cell_num].source != self.cell.source:
+            self.raise_cell_error(f"the executed copy {self.parent.run_path} has other code in this cell: "
+                                  f"it was run from another version of the notebook")
+        outs = coalesce_streams(cells[self.cell_num].outputs)
+        self.test_outputs = outs
+        errors = [o for o in outs if o.output_type == "error"]
+        if errors and not self.options["check_exception"]:
+            self.raise_cell_error("Cell execution caused an exception", "\n".join(errors[0].traceback))
+        unrun = self.cell.execution_count is None
+        if unrun and self.cell.outputs:
+            self.raise_cell_error("Unrun reference cell has outputs")
+        if self.options["check"] and not unrun:
+            if not self.compare_outputs(outs, coalesce_streams(self.cell.outputs)):
+                self.raise_cell_error("Cell outputs differ", "\n".join(self.comparison_traceback))
+
+
 def describe(item) -> str:
     """One line locating the nbval item ``item`` for a reader of the notebook, and the fix."""
     cell = item.cell
-    path = Path(str(item.fspath)).resolve()
-    try:
-        rel = path.relative_to(ROOT)
-    except ValueError:
-        rel = path
+    rel = _rel(item.fspath)
     shown = f"[{cell.execution_count}]" if cell.get("execution_count") else "[ ] (saved without a number)"
     first = next((ln for ln in cell.source.splitlines() if ln.strip() and not ln.startswith("#")), "").strip()
     return (f"{rel}: the cell shown as {shown} in Jupyter (nbval's {item.name}, cell id {cell.get('id', '?')}, "

@@ -1,27 +1,40 @@
 #!/usr/bin/env bash
-# What `make test` runs, after `make venv assets`.
+# What `make test` runs, after `make venv assets`: one line per stage, each timed by `stage`;
+# a table of the stage times is printed at the end (also when a stage fails).
+# Each notebook is executed once: by the book build (static explorers and their frames are
+# written then); nbval then compares the build's executed copies (_build/jupyter_execute) with the
+# saved outputs (book/conftest.py --nbval-saved-run), with nbval's own markers and comparison.
+# `bash scripts/test.sh fast` runs the first stage only (what `make test-fast` runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=.venv/bin
+export PYTHONHASHSEED=0   # same example order in every pytest-xdist worker
 
-pytest_ok() {  # run pytest; "no tests collected" (exit 5) is not a failure
-  local rc=0
-  "$bin/pytest" -p no:cacheprovider "$@" || rc=$?
-  [ "$rc" -eq 0 ] || [ "$rc" -eq 5 ]
+times=()
+failed=""
+table() {
+  echo "== stage times"
+  printf '%s\n' "${times[@]}"
+  [ -z "$failed" ] || echo "FAILED: $failed"
+}
+trap table EXIT
+
+stage() {  # stage NAME COMMAND...: run, time, record; the first failure ends the run
+  local name=$1 start rc=0
+  shift
+  echo "== $name"
+  start=$(date +%s)
+  "$@" || rc=$?
+  times+=("$(printf '%6d s  %s%s' $(($(date +%s) - start)) "$name" "$([ "$rc" -eq 0 ] || echo "  (failed, exit $rc)")")")
+  if [ "$rc" -ne 0 ]; then failed=$name; exit "$rc"; fi
 }
 
-echo "== pputils unit tests"
-if [ -d tests ]; then pytest_ok tests; else echo "no tests/ folder yet"; fi
-
-echo "== book build (warnings are errors)"
-"$bin/jupyter-book" build . --all -W -n --keep-going
-
-echo "== the book as one PDF (make pdf) and its checks (tests/pdf_checks.py)"
-make --no-print-directory pdf
-pytest_ok -q tests/pdf_checks.py
-
-echo "== notebooks re-run and compared with their saved outputs (nbval)"
-pytest_ok --nbval --nbval-current-env book
-
-echo "== built site in headless chromium, without network (tests/browser, screenshots in _build/screenshots)"
-bash scripts/browser.sh
+# unit tests and doctests, on 2 processes (pytest-xdist)
+stage "unit tests and doctests" "$bin/pytest" -q -n 2 tests
+[ "${1:-}" = fast ] && exit 0
+stage "book build (warnings are errors; executes every notebook)" "$bin/jupyter-book" build . --all -W -n --keep-going
+stage "saved notebook outputs vs the build's run (nbval comparison)" \
+  "$bin/pytest" -q --nbval-saved-run _build/jupyter_execute book
+stage "the book as one PDF (make pdf)" make --no-print-directory pdf
+stage "PDF checks (tests/pdf_checks.py)" "$bin/pytest" -q tests/pdf_checks.py
+stage "browser suite (tests/browser: built site, live JupyterLab; no network)" bash scripts/browser.sh

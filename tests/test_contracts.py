@@ -16,13 +16,13 @@ property with small budgets: the run time is bounded by the budget, whatever the
 from __future__ import annotations
 
 import contextlib
+import collections
 import io
 import json
 import math
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -52,6 +52,8 @@ NOT_NUMBERS = st.one_of(
     st.text(max_size=4),
 )
 LAW_KEYS = sorted(LAWS)
+#: share of the wide draws (far poses, extreme gains) that must reach the simulator (not be refused up front)
+WIDE_REACHED = 0.3
 
 
 class Overtime(BaseException):
@@ -92,8 +94,7 @@ def _jsonable(obj):
 
 
 def outcome(fn):
-    """Run ``fn`` under the time limit; return "ok" or the documented error class name. Anything else fails."""
-    start = time.perf_counter()
+    """Run ``fn`` under the time limit; return its value or the documented error class name. Anything else fails."""
     try:
         with time_limit():
             value = fn()
@@ -106,8 +107,28 @@ def outcome(fn):
     except ValueError as exc:
         assert str(exc)
         return "ValueError"
-    assert time.perf_counter() - start < LIMIT_S
     return value
+
+
+#: outcomes of a run that reached the simulator (not refused up front)
+REACHED = ("result", "SimulationError", "BoundViolation")
+
+
+class Tally:
+    """Outcomes of a property's examples: a property whose examples are (nearly) all refused up
+    front tests nothing past the argument checks, so each property states what share must reach the code."""
+
+    def __init__(self):
+        self.counts = collections.Counter()
+
+    def __call__(self, label: str) -> None:
+        event(label)
+        self.counts[label] += 1
+
+    def assert_share(self, labels, share: float) -> None:
+        n = sum(self.counts.values())
+        k = sum(self.counts[label] for label in labels)
+        assert n and k >= share * n, f"only {k} of {n} examples ended in {labels}: {dict(self.counts)}"
 
 
 # ----------------------------------------------------------------------------- bad values: one ValueError each
@@ -209,12 +230,19 @@ def test_output_grids_too_large_are_refused_up_front():
 
 # ----------------------------------------------------------------------------- any numbers: finite or documented
 
+def sometimes(rare, usual, every: int):
+    """``rare`` once in ``every`` draws, else ``usual``: the narrow draws keep their refused values
+    (zero or negative gains, a start at the goal) but mostly reach the simulator."""
+    return st.tuples(st.integers(1, every), rare, usual).map(lambda d: d[1] if d[0] == 1 else d[2])
+
+
 def _law_params(draw, law: str, reference: str | None, wide: bool) -> dict:
     defaults = LAWS[law].defaults[reference or "none"]
     names = draw(st.lists(st.sampled_from(sorted(defaults)), max_size=3, unique=True))
     out = {}
-    factors = (st.one_of(st.floats(1e-6, 1e3), st.sampled_from([0.0, -1.0, 1e6, 1e100, -1e300])) if wide
-               else st.one_of(st.floats(0.5, 2.0), st.floats(0.5, 2.0), st.sampled_from([0.0, -1.0])))
+    factors = sometimes(st.sampled_from([0.0, -1.0, -1e300]),
+                        st.one_of(st.floats(1e-6, 1e3), st.sampled_from([1e6, 1e100])) if wide else st.floats(0.5, 2.0),
+                        10)
     for name in names:
         base = defaults[name]
         base = 1.0 if callable(base) else float(base)
@@ -228,74 +256,103 @@ def simulations(draw, wide: bool = False):
     """A law, pose, goal, reference, horizon and parameters. ``wide``: far poses, extreme gains.
 
     The narrow draw (gains within a factor 2 of the thesis', poses within 3 m) mostly runs to
-    its end; the wide draw mostly ends in the simulator's work budget or a refused value.
+    its end; the wide draw ends in a result, the simulator's work budget or a refused value.
     """
     law = draw(st.sampled_from(LAW_KEYS))
     refs = LAWS[law].references
     reference = None if refs == ("none",) else draw(st.sampled_from(refs))
-    span = 1e6 if wide else 3.0
-    pose = st.one_of(st.floats(-span, span), st.sampled_from([0.0, 1e-9, -1e-9, math.pi, -math.pi]))
+    span = 350.0 if wide else 3.0  # wide: start and goal within MAX_DISTANCE (1000 m) of each other
+    odd = st.sampled_from([0.0, 1e-9, -1e-9, math.pi, -math.pi])
+    pose = st.one_of(st.floats(-span, span), odd) if wide else sometimes(odd, st.floats(-span, span), 4)
     q0 = (draw(pose), draw(pose), draw(st.floats(-4.0, 4.0)))
     goal = draw(st.one_of(st.just((0.0, 0.0, 0.0)), st.tuples(pose, pose, st.floats(-4.0, 4.0))))
     kwargs = {"t_final": draw(st.floats(0.01, 2.0 if wide else 1.0)), "dt": draw(st.sampled_from([0.01, 0.05, 1e-3]))}
     return law, q0, goal, reference, kwargs, _law_params(draw, law, reference, wide)
 
 
-def _check_simulation(case) -> None:
+def _check_simulation(case, **budget) -> str:
     law, q0, goal, reference, kwargs, params = case
-    out = outcome(lambda: simulate(law, q0, goal=goal, reference=reference, **kwargs, **params))
-    event(out if isinstance(out, str) else f"result {out.status}")
-    if not isinstance(out, str):
-        _finite_result(out)
+    out = outcome(lambda: simulate(law, q0, goal=goal, reference=reference, **kwargs, **budget, **params))
+    if isinstance(out, str):
+        return out
+    _finite_result(out)
+    return "result"
 
 
-def _check_batch(case, n: int) -> None:
+def _check_batch(case, n: int, **budget) -> str:
     law, q0, goal, reference, kwargs, params = case
     q0s = [(q0[0] + 0.1 * i, q0[1], q0[2]) for i in range(n)]
-    out = outcome(lambda: simulate_batch(law, q0s, goal=goal, reference=reference, **kwargs, **params))
-    event(out if isinstance(out, str) else "result")
+    out = outcome(lambda: simulate_batch(law, q0s, goal=goal, reference=reference, **kwargs, **budget, **params))
     if isinstance(out, str):
-        return
+        return out
     assert out.status.shape == (n,) and set(out.status) <= {"t_final", "goal", "singular", "violated", "failed"}
     assert np.all(np.isfinite(out.t_stop)) and np.all((0 <= out.t_stop) & (out.t_stop <= out.t_end + 1e-9))
     live = out.status != "failed"
     assert np.all(np.isfinite(out.final_state[live]))
+    return "result"
 
 
-@SETTINGS
-@given(case=simulations())
-def test_simulate_gives_a_finite_result_or_a_documented_error(case):
-    _check_simulation(case)
+def test_simulate_gives_a_finite_result_or_a_documented_error():
+    tally = Tally()
+
+    @SETTINGS
+    @given(case=simulations())
+    def prop(case):
+        tally(_check_simulation(case))
+    prop()
+    tally.assert_share(("result",), 0.6)
 
 
-@settings(SETTINGS, max_examples=30)
-@given(case=simulations(wide=True))
-def test_simulate_far_poses_and_extreme_gains_end_finite_or_documented(case):
-    _check_simulation(case)
+def test_simulate_far_poses_and_extreme_gains_end_finite_or_documented():
+    tally = Tally()
+
+    @settings(SETTINGS, max_examples=30)
+    @given(case=simulations(wide=True))
+    def prop(case):  # a tenth of the default work budget: the runs that spend it stay short
+        tally(_check_simulation(case, max_evals=30_000))
+    prop()
+    tally.assert_share(REACHED, WIDE_REACHED)
 
 
-@settings(SETTINGS, max_examples=15)
-@given(case=simulations())
-def test_simulate_is_deterministic(case):
-    law, q0, goal, reference, kwargs, params = case
-    a = outcome(lambda: simulate(law, q0, goal=goal, reference=reference, **kwargs, **params))
-    b = outcome(lambda: simulate(law, q0, goal=goal, reference=reference, **kwargs, **params))
-    if isinstance(a, str):
-        assert a == b
-    else:
-        assert np.array_equal(a.x, b.x) and np.array_equal(a.theta, b.theta) and a.status == b.status
+def test_simulate_is_deterministic():
+    tally = Tally()
+
+    @settings(SETTINGS, max_examples=15)
+    @given(case=simulations())
+    def prop(case):
+        law, q0, goal, reference, kwargs, params = case
+        a = outcome(lambda: simulate(law, q0, goal=goal, reference=reference, **kwargs, **params))
+        b = outcome(lambda: simulate(law, q0, goal=goal, reference=reference, **kwargs, **params))
+        if isinstance(a, str):
+            assert a == b
+            tally(a)
+        else:
+            assert np.array_equal(a.x, b.x) and np.array_equal(a.theta, b.theta) and a.status == b.status
+            tally("result")
+    prop()
+    tally.assert_share(("result",), 0.6)
 
 
-@settings(SETTINGS, max_examples=20)
-@given(case=simulations(), n=st.integers(1, 4))
-def test_batch_gives_finite_summaries_or_a_documented_error(case, n):
-    _check_batch(case, n)
+def test_batch_gives_finite_summaries_or_a_documented_error():
+    tally = Tally()
+
+    @settings(SETTINGS, max_examples=20)
+    @given(case=simulations(), n=st.integers(1, 4))
+    def prop(case, n):
+        tally(_check_batch(case, n))
+    prop()
+    tally.assert_share(("result",), 0.3)  # a batch is refused when any of its poses is
 
 
-@settings(SETTINGS, max_examples=15)
-@given(case=simulations(wide=True), n=st.integers(1, 4))
-def test_batch_far_poses_and_extreme_gains_end_finite_or_documented(case, n):
-    _check_batch(case, n)
+def test_batch_far_poses_and_extreme_gains_end_finite_or_documented():
+    tally = Tally()
+
+    @settings(SETTINGS, max_examples=15)
+    @given(case=simulations(wide=True), n=st.integers(1, 4))
+    def prop(case, n):  # a tenth of the default work budget
+        tally(_check_batch(case, n, max_work=500_000))
+    prop()
+    tally.assert_share(REACHED, WIDE_REACHED)
 
 
 @settings(SETTINGS, max_examples=20)
@@ -316,16 +373,22 @@ def test_turtlesim_gives_a_finite_log_or_a_documented_error(law, rate, dt, t_fin
 
 # ----------------------------------------------------------------------------- runs that end in a budget
 
-@pytest.mark.parametrize("law,q0,kwargs", [
-    ("4.23", Q0, {"t_final": 1e9}),                       # very long horizon
-    ("4.2", (1e6, 1e6, 0.0), {}),                         # very far start
-    ("3.16", Q0, {"k2": 1e200}),                          # stiff gain: the step collapses
-    ("3.16", Q0, {"k2": 1e100, "t_final": 2.0}),          # gain whose inputs overflow
+@pytest.mark.parametrize("law,q0,kwargs,ends_in", [
+    # the longest horizon accepted (MAX_T_FINAL), on a budget it outlasts: the work budget ends it
+    ("4.23", Q0, {"t_final": 3600.0, "dt": 0.1, "max_evals": 20_000}, "work budget of max_evals = 20000"),
+    # a start 990 m away (within MAX_DISTANCE) at the default horizon: the work budget again
+    ("4.2", (700.0, 700.0, 0.0), {"max_evals": 5_000}, "work budget of max_evals = 5000"),
+    # stiff gain at the default budget: the pace check gives up early
+    ("3.16", Q0, {"k2": 1e200}, "the run stalled"),
+    # gain whose inputs overflow: the step-size collapse check
+    ("3.16", Q0, {"k2": 1e100, "t_final": 2.0}, "the step size collapsed"),
 ])
-def test_every_run_ends_within_the_limit(law, q0, kwargs):
-    out = outcome(lambda: simulate(law, q0, **kwargs))
-    if not isinstance(out, str):
-        _finite_result(out)
+def test_every_run_ends_within_the_limit(law, q0, kwargs, ends_in):
+    """Each case reaches the check it names (none is refused up front) and ends there, within the limit."""
+    with time_limit(), pytest.raises(SimulationError, match=ends_in) as info:
+        simulate(law, q0, **kwargs)
+    res = info.value.result  # the trajectory up to the stop, when there is one: finite
+    assert res is None or all(np.all(np.isfinite(getattr(res, name))) for name in ("t", "x", "y", "theta", "v"))
 
 
 def test_a_law_that_turns_nan_past_its_bound_never_returns_nan():
@@ -359,47 +422,43 @@ def test_a_large_stiff_batch_ends_in_its_default_budget_within_the_limit(n):
     price) or 2,000 (the price per pose). Both end with the SimulationError of the default budget
     (pputils.batch.MAX_WORK) within the limit, keeping the summaries so far."""
     from pputils.batch import MAX_WORK, BatchResult
-    start = time.perf_counter()
     with time_limit(), pytest.raises(SimulationError, match=r"work budget of max_work = 5000000 pose-steps") as info:
         simulate_batch("4.20", _stiff_poses(n), t_final=0.54, reference="heating", xd0=100.0)
-    assert time.perf_counter() - start < LIMIT_S
     res = info.value.result
     assert isinstance(res, BatchResult) and res.n_work <= MAX_WORK
     assert set(res.status) == {"budget"} and np.all(np.isfinite(res.final_state))
     assert np.all((0 < res.t_stop) & (res.t_stop < 0.54)) and info.value.t == pytest.approx(res.t_stop.min())
 
 
-@settings(SETTINGS, max_examples=12)
-@given(case=st.sampled_from(STIFF), n=st.sampled_from([1, 3, 50, 400, 3000]),
-       max_work=st.integers(20_000, 400_000), t_final=st.floats(0.2, 3.0))
-def test_batch_time_is_bounded_by_its_budget_whatever_its_size(case, n, max_work, t_final):
-    """Any batch size: the work spent stays within ``max_work`` and the time within ~its price.
+def test_batch_work_is_bounded_by_its_budget_whatever_its_size():
+    """Any batch size: the work counted (pose-steps) stays within ``max_work``, and most of these
+    stiff batches do spend their budget (the run time is the benchmarks' business, not a test's)."""
+    tally = Tally()
 
-    The price measured is ~2-3 us a pose-step on 2 loaded cores; the bound allows 12 us plus 1 s
-    for the set-up of up to 3,000 poses.
-    """
-    law, reference, params = case
-    start = time.perf_counter()
-    try:
-        with time_limit():
-            res = simulate_batch(law, _stiff_poses(n), t_final=t_final, reference=reference, max_work=max_work,
-                                 **params)
-    except SimulationError as exc:
-        res = exc.result
-        assert "max_work" in str(exc) or "stalled" in str(exc), str(exc)
-        event("budget spent")
-    else:
-        event("ran")
-    elapsed = time.perf_counter() - start
-    assert res.n_work <= max_work
-    assert elapsed < 1.0 + 12e-6 * max_work, f"{elapsed:.2f} s for a budget of {max_work} pose-steps"
-    live = (res.status != "failed")
-    assert np.all(np.isfinite(res.final_state[live])) and np.all(np.isfinite(res.t_stop))
+    @settings(SETTINGS, max_examples=12)
+    @given(case=st.sampled_from(STIFF), n=st.sampled_from([1, 3, 50, 400, 3000]),
+           max_work=st.integers(20_000, 400_000), t_final=st.floats(0.2, 3.0))
+    def prop(case, n, max_work, t_final):
+        law, reference, params = case
+        try:
+            with time_limit():
+                res = simulate_batch(law, _stiff_poses(n), t_final=t_final, reference=reference, max_work=max_work,
+                                     **params)
+        except SimulationError as exc:
+            res = exc.result
+            assert "max_work" in str(exc) or "stalled" in str(exc), str(exc)
+            tally("budget spent")
+        else:
+            tally("ran")
+        assert res.n_work <= max_work
+        live = (res.status != "failed")
+        assert np.all(np.isfinite(res.final_state[live])) and np.all(np.isfinite(res.t_stop))
+    prop()
+    tally.assert_share(("budget spent",), 0.5)
 
 
 def test_a_robot_run_over_its_budget_is_refused_up_front():
     from pputils.robot import MAX_WORK, run_work, simulate_robot, simulate_robot_batch
-    start = time.perf_counter()
     with pytest.raises(ValueError, match=r"over the robot model's budget max_work = 24000000 .* t_final <= 47\.9 s"):
         simulate_robot("4.23", Q0, t_final=3600.0, reference="heating")
     with pytest.raises(ValueError, match=r"3000 pose\(s\).*split the batch"):
@@ -408,7 +467,6 @@ def test_a_robot_run_over_its_budget_is_refused_up_front():
         simulate_robot("3.9", Q0, t_final=1.0, dt=5e-324, out_dt=5e-324)
     with pytest.raises(ValueError, match=r"max_work = 0 must be a positive integer"):
         simulate_robot("3.9", Q0, t_final=1.0, max_work=0)
-    assert time.perf_counter() - start < 2.0  # refused before any step
     assert run_work(30.0, 1e-3, 256) <= MAX_WORK  # a task of the limit studies fits
 
 
@@ -530,20 +588,24 @@ ODD_WORDS = st.sampled_from(["1/0", "10**10**10", "1e999", "nan", "inf", "(-1)**
 #: any finite float as Python prints it (1e+38 m, gains of 1e30): needs the work budget
 ANY_FLOAT_WORDS = st.floats(allow_nan=False, allow_infinity=False, width=32).map(repr)
 #: mostly numbers as people type them, sometimes nonsense
-NUMBER_WORDS = st.one_of(VALID_WORDS, VALID_WORDS, VALID_WORDS, ODD_WORDS)
+NUMBER_WORDS = sometimes(ODD_WORDS, VALID_WORDS, 12)
 
 
 @st.composite
 def cli_argv(draw, words=NUMBER_WORDS):
-    law = draw(st.one_of(st.sampled_from(LAW_KEYS), st.sampled_from(LAW_KEYS),
-                         st.sampled_from(["9.9", "4.20", "", "-1"])))
-    size = draw(st.sampled_from([3, 3, 3, 3, 2, 4]))
+    """Mostly a command line that runs; each part is sometimes wrong (law, size of q0, a word, a
+    parameter name, the horizon), so that both the runs and the refusals are exercised."""
+    law = draw(sometimes(st.sampled_from(["9.9", "4.20", "", "-1"]), st.sampled_from(LAW_KEYS), 10))
+    size = draw(sometimes(st.sampled_from([2, 4]), st.just(3), 10))
     argv = ["simulate", law, "--q0", *draw(st.lists(words, min_size=size, max_size=size))]
     if draw(st.booleans()):
         argv += ["--goal", *draw(st.lists(words, min_size=3, max_size=3))]
     if draw(st.booleans()):
-        argv += ["--set", f"{draw(st.sampled_from(['k1', 'k2', 'rho0_r', 'M_r', 'kd', 'zz']))}={draw(words)}"]
-    argv += ["--t-final", draw(st.one_of(st.sampled_from(["0.2", "0.05", "0.3", "-0.1", "0"]), words))]
+        own = sorted({name for d in LAWS[law].defaults.values() for name in d}) if law in LAWS else ["k1"]
+        value = draw(sometimes(words, st.floats(0.5, 3.0).map(lambda v: f"{v:.3g}"), 4))  # gains are positive
+        argv += ["--set", f"{draw(sometimes(st.just('zz'), st.sampled_from(own), 10))}={value}"]
+    argv += ["--t-final", draw(sometimes(st.one_of(st.sampled_from(["-0.1", "0"]), words),
+                                         st.sampled_from(["0.2", "0.05", "0.3"]), 10))]
     try:
         long_horizon = float(argv[-1]) > 2.0
     except ValueError:
@@ -553,18 +615,30 @@ def cli_argv(draw, words=NUMBER_WORDS):
     return argv
 
 
-@settings(SETTINGS, max_examples=100)
-@given(argv=cli_argv())
-def test_cli_exits_0_1_or_2_with_one_line_or_strict_json(argv):
-    got = run_cli(argv)
-    event(f"exit {got[0]}")
-    assert_cli_contract(*got)
+def test_cli_exits_0_1_or_2_with_one_line_or_strict_json():
+    tally = Tally()
+
+    @settings(SETTINGS, max_examples=100)
+    @given(argv=cli_argv())
+    def prop(argv):
+        got = run_cli(argv)
+        tally(f"exit {got[0]}")
+        assert_cli_contract(*got)
+    prop()
+    tally.assert_share(("exit 0", "exit 1"), 0.1)  # exit 0: a run; exit 1: a run that failed
 
 
-@settings(SETTINGS, max_examples=30)
-@given(argv=cli_argv(st.one_of(NUMBER_WORDS, ANY_FLOAT_WORDS)))
-def test_cli_any_float_exits_0_1_or_2_with_one_line_or_strict_json(argv):
-    assert_cli_contract(*run_cli(argv))
+def test_cli_any_float_exits_0_1_or_2_with_one_line_or_strict_json():
+    tally = Tally()
+
+    @settings(SETTINGS, max_examples=30)
+    @given(argv=cli_argv(sometimes(ANY_FLOAT_WORDS, NUMBER_WORDS, 4)))
+    def prop(argv):
+        got = run_cli(argv)
+        tally(f"exit {got[0]}")
+        assert_cli_contract(*got)
+    prop()
+    tally.assert_share(("exit 0", "exit 1"), 0.05)  # most huge floats are refused up front (MAX_DISTANCE)
 
 
 @pytest.mark.parametrize("argv,rc,needle", [
@@ -786,19 +860,15 @@ def test_a_point_by_point_custom_law_is_priced_in_the_batch_budget():
     (at the default budget it ends in ~10-16 s; a tenth of it here)."""
     from pputils.batch import MAX_WORK, POINT_WORK
     q0s = np.random.default_rng(0).uniform(-2, 2, (3000, 3))
-    start = time.perf_counter()
     with time_limit(), pytest.raises(SimulationError, match=rf"called once per point.*counts {POINT_WORK}") as info:
         simulate_batch(_math_law(), q0s, t_final=60.0, max_work=MAX_WORK // 10)
     assert info.value.result.n_work <= MAX_WORK // 10
-    assert time.perf_counter() - start < 1.0 + 12e-6 * MAX_WORK // 10
 
 
 def test_a_point_by_point_custom_law_is_priced_in_the_robot_budget():
     from pputils.robot import simulate_robot_batch
-    start = time.perf_counter()
-    with pytest.raises(ValueError, match=r"called once per point"):
+    with pytest.raises(ValueError, match=r"called once per point"):  # a ValueError: refused before the run
         simulate_robot_batch(_math_law(), np.random.default_rng(0).uniform(-2, 2, (300, 3)), t_final=15.0)
-    assert time.perf_counter() - start < 2.0  # refused before the run
 
 
 @pytest.mark.parametrize("call,match", [

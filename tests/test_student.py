@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import pydoc
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -197,25 +198,69 @@ def test_cli_every_option_has_help_and_the_summary_carries_the_message():
     assert summary["message"].startswith(("at rest at the goal", "stopped at r", "reached t_final"))
 
 
-def test_nbval_failure_names_the_jupyter_cell_and_the_refresh_command(tmp_path):
-    """book/conftest.py: a stale saved output is reported with Jupyter's [n] and `make notebooks NB=...`."""
+def _saved_run_check(tmp_path, saved, executed) -> subprocess.CompletedProcess:
+    """``pytest --nbval-saved-run`` (book/conftest.py, what `make test` runs after the book build) on
+    the notebook ``saved`` against its executed copy ``executed``: no kernel, a second or two."""
     import shutil
 
     import nbformat
-    nb = nbformat.v4.new_notebook()
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    nb.cells = [nbformat.v4.new_code_cell("x = 1", execution_count=1),
-                nbformat.v4.new_code_cell("print(2 + 2)", execution_count=2,
-                                          outputs=[nbformat.v4.new_output("stream", name="stdout", text="5\n")])]
-    path = tmp_path / "stale.ipynb"
-    nbformat.write(nb, path)
+    (tmp_path / "run").mkdir(exist_ok=True)
+    nbformat.write(saved, tmp_path / "nb.ipynb")
+    nbformat.write(executed, tmp_path / "run" / "nb.ipynb")
     shutil.copy(ROOT / "book" / "conftest.py", tmp_path / "conftest.py")
-    out = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "--nbval",
-                          "--nbval-current-env", str(path)], capture_output=True, text=True, timeout=300,
-                         cwd=tmp_path)
-    assert out.returncode == 1, out.stdout[-2000:]
-    assert "the cell shown as [2] in Jupyter (nbval's Cell 1" in out.stdout
-    assert "starting `print(2 + 2)`" in out.stdout and "make notebooks NB=" in out.stdout
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:xdist", "--nbval-saved-run",
+                           str(tmp_path / "run"), "nb.ipynb"], capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path)
+
+
+def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
+    """A number changed in a saved output of a real chapter: the check fails, naming the cell as
+    Jupyter shows it and the refresh command; unchanged, and with the change in an ignored cell, it passes."""
+    import copy
+
+    import nbformat
+    executed = nbformat.read(ROOT / "book" / "ch3_polar.ipynb", as_version=4)
+    code = [c for c in executed.cells if c.cell_type == "code"]
+    num = next(i for i, c in enumerate(code) if "NBVAL_IGNORE_OUTPUT" not in c.source
+               and "nbval-ignore-output" not in c.metadata.get("tags", [])
+               and any(o.output_type == "stream" and re.search(r"\d", o.text) for o in c.outputs))
+    assert _saved_run_check(tmp_path, executed, executed).returncode == 0
+
+    stale = copy.deepcopy(executed)
+    cell = [c for c in stale.cells if c.cell_type == "code"][num]
+    out = next(o for o in cell.outputs if o.output_type == "stream" and re.search(r"\d", o.text))
+    out.text = re.sub(r"\d", lambda m: str((int(m.group()) + 1) % 10), out.text, count=1)
+    got = _saved_run_check(tmp_path, stale, executed)
+    assert got.returncode == 1, got.stdout[-2000:]
+    assert f"the cell shown as [{cell.execution_count}] in Jupyter (nbval's Cell {num}," in got.stdout
+    assert "Cell outputs differ" in got.stdout and "make notebooks NB=" in got.stdout
+
+    for mark in ("comment", "tag"):  # either marker makes nbval ignore the cell's outputs
+        ignored, run = copy.deepcopy(stale), copy.deepcopy(executed)
+        cell = [c for c in ignored.cells if c.cell_type == "code"][num]
+        if mark == "comment":
+            cell.source = "# NBVAL_IGNORE_OUTPUT\n" + cell.source
+            [c for c in run.cells if c.cell_type == "code"][num].source = cell.source
+        else:
+            cell.metadata.setdefault("tags", []).append("nbval-ignore-output")
+        assert _saved_run_check(tmp_path, ignored, run).returncode == 0, mark
+
+
+def test_a_notebook_the_build_did_not_run_fails_the_check(tmp_path):
+    import nbformat
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("print(2 + 2)", execution_count=1,
+                                          outputs=[nbformat.v4.new_output("stream", name="stdout", text="4\n")])]
+    other = nbformat.v4.new_notebook()
+    other.cells = [nbformat.v4.new_code_cell("print(2 + 3)", execution_count=1,
+                                             outputs=[nbformat.v4.new_output("stream", name="stdout", text="4\n")])]
+    got = _saved_run_check(tmp_path, nb, other)  # executed from another version of the cell
+    assert got.returncode == 1 and "has other code in this cell" in got.stdout, got.stdout[-2000:]
+    (tmp_path / "run" / "nb.ipynb").unlink()
+    nbformat.write(nb, tmp_path / "nb.ipynb")
+    got = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:xdist", "--nbval-saved-run",
+                          str(tmp_path / "run"), "nb.ipynb"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert got.returncode == 1 and "did not run it" in got.stdout, got.stdout[-2000:]
 
 
 def test_install_cells_follow_the_repository_setting(tmp_path):
@@ -240,11 +285,17 @@ def test_install_cells_follow_the_repository_setting(tmp_path):
 
 
 def test_make_targets_work_from_any_folder(tmp_path):
-    out = subprocess.run(["make", "-n", "-f", str(ROOT / "Makefile"), "notebooks", "lab", "NB=book/ch3_polar.ipynb"],
-                         capture_output=True, text=True, cwd=tmp_path, timeout=60)
+    """Run from another folder, `make -f .../Makefile` still runs the project's tools on its files:
+    the notebooks target reaches scripts/execute_notebooks.py (which lists the book's notebooks
+    when asked for one it lacks), the lab target starts JupyterLab on book/ (its settings shown)."""
+    make = ["make", "--no-print-directory", "-f", str(ROOT / "Makefile")]
+    out = subprocess.run([*make, "notebooks", "NB=no-such-chapter"], capture_output=True, text=True, cwd=tmp_path,
+                         timeout=120)
+    assert out.returncode != 0 and "no notebook 'no-such-chapter'" in out.stderr and "ch3_polar" in out.stderr, out.stderr
+    out = subprocess.run([*make, "lab", "LAB_ARGS=--show-config"], capture_output=True, text=True, cwd=tmp_path,
+                         timeout=120)
     assert out.returncode == 0, out.stderr
-    assert f"cd {ROOT} && {ROOT}/.venv/bin/python scripts/execute_notebooks.py book/ch3_polar.ipynb" in out.stdout
-    assert f"{ROOT}/.venv/bin/jupyter lab --ServerApp.root_dir={ROOT}/book" in out.stdout
+    assert f"root_dir = '{ROOT / 'book'}'" in out.stdout.replace('"', "'"), out.stdout
 
 
 def test_q0_everywhere():
