@@ -28,7 +28,7 @@ def pytest_addoption(parser):
     parser.getgroup("nbval").addoption(
         "--nbval-saved-run", metavar="DIR", default=None,
         help="compare each notebook's saved outputs with those of an executed copy under DIR "
-             "(same path relative to the project root, e.g. the book build's _build/jupyter_execute) "
+             "(same path relative to pytest's rootdir, e.g. the book build's _build/jupyter_execute) "
              "instead of running it")
 
 
@@ -56,8 +56,7 @@ class SavedRunFile(IPyNbFile):
 
     def __init__(self, *args, run: Path, **kwargs):
         super().__init__(*args, **kwargs)
-        rel = _rel(self.fspath)
-        self.run_path = (run / rel) if not rel.is_absolute() else (run / rel.name)
+        self.run_path = run / Path(str(self.fspath)).resolve().relative_to(self.config.rootpath)
         self.run_cells: list | None = None
 
     def setup(self):

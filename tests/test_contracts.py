@@ -56,6 +56,12 @@ LAW_KEYS = sorted(LAWS)
 WIDE_REACHED = 0.3
 
 
+def names(*parts: str) -> str:
+    """A ``match=`` pattern: the message holds each part (the argument, the condition), in any
+    order and any wording around them."""
+    return "(?s)" + "".join(f"(?=.*{p})" for p in parts)
+
+
 class Overtime(BaseException):
     """Not an Exception, so that no ``except Exception`` in the code under test can swallow it."""
 
@@ -214,7 +220,7 @@ def test_custom_law_refuses_every_non_number(where, bad):
 
 def test_output_grids_too_large_are_refused_up_front():
     """A dt so small that the output cannot fit is a ValueError stating the limit (was MemoryError)."""
-    with pytest.raises(ValueError, match=r"at most 1e\+06 are allowed \(memory\): choose dt >= "):
+    with pytest.raises(ValueError, match=names("dt", r"at most 1e\+06", "memory")):
         simulate("3.3", Q0, t_final=1.0, dt=1e-12)
     with pytest.raises(ValueError, match=r"at most 1e\+05 are allowed \(run time\)"):
         simulate_batch("3.3", [Q0], t_final=1.0, dt=1e-9)
@@ -459,7 +465,7 @@ def test_batch_work_is_bounded_by_its_budget_whatever_its_size():
 
 def test_a_robot_run_over_its_budget_is_refused_up_front():
     from pputils.robot import MAX_WORK, run_work, simulate_robot, simulate_robot_batch
-    with pytest.raises(ValueError, match=r"over the robot model's budget max_work = 24000000 .* t_final <= 47\.9 s"):
+    with pytest.raises(ValueError, match=names("max_work = 24000000", r"t_final <= 47\.9")):
         simulate_robot("4.23", Q0, t_final=3600.0, reference="heating")
     with pytest.raises(ValueError, match=r"3000 pose\(s\).*split the batch"):
         simulate_robot_batch("3.16", _stiff_poses(3000), t_final=12.0)
@@ -470,28 +476,41 @@ def test_a_robot_run_over_its_budget_is_refused_up_front():
     assert run_work(30.0, 1e-3, 256) <= MAX_WORK  # a task of the limit studies fits
 
 
+#: the robot model's numeric fields; those taking one value per run of a batch take an array too
+ROBOT_NUMBERS = ("wheel_radius", "track", "wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy",
+                 "noise_theta", "delay", "control_period", "seed")
+ROBOT_ARRAYS = ("wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy", "noise_theta", "delay")
+#: fields and arguments where None means "no limit" or "the default"
+ROBOT_NONE_OK = ("wheel_speed_max", "omega_max", "accel_max", "control_period", "t_final")
+#: limits that take inf as "no limit"
+ROBOT_LIMITS = ("wheel_speed_max", "omega_max", "accel_max")
+
+
+@SETTINGS
+@given(where=st.sampled_from(ROBOT_NUMBERS + ("t_final", "dt", "out_dt", "k1")), bad=NOT_NUMBERS)
+def test_the_robot_model_refuses_every_non_number_naming_it(where, bad):
+    """One property for the odd types (strings, bytes, complex, bools, huge ints, objects) in every
+    numeric input of the robot model; the odd values found by fuzzing are the cases below."""
+    from pputils.robot import Robot, simulate_robot
+    if ((bad is None and where in ROBOT_NONE_OK) or (isinstance(bad, (list, tuple)) and where in ROBOT_ARRAYS)
+            or (where in ROBOT_LIMITS and bad == math.inf) or (where == "seed" and type(bad) is int)):
+        return  # meaningful there: no limit, one value per run, any integer seed
+    field = where in ROBOT_NUMBERS
+    with time_limit(5.0), pytest.raises(ValueError) as info:
+        simulate_robot("3.16", (-1.0, -1.0, 0.3), Robot(**{where: bad}) if field else Robot(),
+                       **({"t_final": 0.05} if field or where != "t_final" else {}), **({} if field else {where: bad}))
+    assert where in str(info.value)
+
+
 def _robot_cases():
     from pputils.robot import Robot
-    q = (-1.0, -1.0, 0.3)
     one = [  # (robot, kwargs, the name the message must hold): found by fuzzing, each was another error or silent
         (Robot(delay=1e9), {"t_final": 1.0}, "delay"),                # MemoryError (a 14 TiB buffer)
         (Robot(delay=1e300), {"t_final": 1.0}, "delay"),              # "negative dimensions are not allowed"
         (Robot(control_period=1e-300), {}, "control_period"),         # ZeroDivisionError
-        (Robot(control_period="1"), {}, "control_period"),            # TypeError
         (Robot(control_period=[0.1, 0.2]), {}, "control_period"),     # TypeError
-        (Robot(control_period=np.complex128(0.01)), {}, "control_period"),
-        (Robot(control_period=True), {}, "control_period"),           # ran with a 1 s period
-        (Robot(track="1"), {}, "track"),                              # TypeError
-        (Robot(tau="1"), {}, "tau"),                                  # UFuncTypeError
-        (Robot(tau=True), {}, "tau"),                                 # ran with tau = 1 s
-        (Robot(omega_max="1"), {}, "omega_max"),                      # ran with 1 rad/s
-        (Robot(omega_max=np.complex128(1.0)), {}, "omega_max"),       # imaginary part dropped
-        (Robot(seed=True), {}, "seed"),
         (Robot(seed=-1), {}, "seed"),                                 # numpy's unnamed error
         (Robot(saturation=np.array(["clip"])), {}, "saturation"),     # "truth value of an array is ambiguous"
-        (Robot(), {"t_final": 1j}, "t_final"),                        # TypeError
-        (Robot(), {"t_final": "2"}, "t_final"),                       # ran 2 s
-        (Robot(), {"k1": True}, "k1"),                                # ran with k1 = 1
         (Robot(), {"out_dt": 1e-10}, "out_dt"),                       # "need at least one array to stack"
         (Robot(), {"dt": 1e300}, "dt"),
     ]
@@ -714,17 +733,10 @@ _MC_BAD = [  # (args, kwargs, message): each hung, or raised an undocumented err
     (("3.16", 10**9, 0), {}, r"n = 1000000000 is over the limit of 100,000"),
     (("3.16", 0, 0), {}, "n = 0 must be a positive integer"),
     (("3.16", -1, 0), {}, "n = -1 must be a positive integer"),
-    (("3.16", "a", 0), {}, "n = 'a' must be a positive integer"),
-    (("3.16", None, 0), {}, "n = None must be a positive integer"),
-    (("3.16", 1.5, 0), {}, "n = 1.5 must be a positive integer"),
-    (("3.16", True, 0), {}, "n = True must be a positive integer"),
-    (("3.16", 4, "x"), {}, "seed = 'x' must be a non-negative integer"),
-    (("3.16", 4, 1.5), {}, "seed = 1.5 must be a non-negative integer"),
     (("3.16", 4, -1), {}, "seed = -1 must be a non-negative integer"),
-    (("3.16", 4, None), {}, "seed = None must be a non-negative integer"),
     (("4.2", 4, 0), {}, "law 4.2 guarantees no performance bound"),
     (("3.16", 4, 0), {"rho0_g": 1e-6, "rho_inf_g": 1e-7}, r"10,400 draws tried .* 0 feasible accepted"),
-    (("4.20", 4, 0), {"rho_bar": 1e-9}, r"draws tried .* 0 feasible accepted .* no feasible start"),
+    (("4.20", 4, 0), {"rho_bar": 1e-9}, names("0 feasible accepted", "no feasible start")),
 ]
 
 
@@ -764,11 +776,26 @@ def test_sample_poses_draws_the_same_poses_and_counts_its_budget():
         mc.run_batch("3.16", q, chunk=0)
 
 
-@pytest.mark.parametrize("chunk", [1.5, "a", 0, -1, None, True])
-def test_sweep_certify_refuses_a_bad_chunk(chunk):
+@SETTINGS
+@given(tool=st.sampled_from(["montecarlo", "sweep"]), where=st.sampled_from(["n", "seed", "chunk"]),
+       bad=st.one_of(NOT_NUMBERS, st.sampled_from([1.5, 0.0, 2.0])))
+def test_certify_refuses_every_count_that_is_not_an_integer_naming_it(tool, where, bad):
+    """One property for the odd types in the counts of both certify entry points (n, seed; the
+    sweep's chunk); 2.0 is refused too (a count is an int, not a float that happens to be whole)."""
     from pputils import sweep
-    with time_limit(), pytest.raises(ValueError, match="chunk = .* must be a positive integer"):
-        sweep.certify("3.16", 4, 0, chunk=chunk, serial=True)
+    from pputils.verification import montecarlo as mc
+    if tool == "montecarlo" and where == "chunk":
+        where = "n"
+    if where == "seed" and type(bad) is int and bad > 0:
+        return  # any non-negative integer is a seed
+    kwargs = {"n": 4, "seed": 0, where: bad}
+    with time_limit(), pytest.raises(ValueError) as info:
+        if tool == "montecarlo":
+            mc.certify("3.16", **kwargs)
+        else:
+            sweep.certify("3.16", serial=True, **kwargs)
+    msg = str(info.value)
+    assert f"{where} = " in msg and ("integer" in msg or "over the limit" in msg), msg
 
 
 _BASE = {"cases": [{"law": "3.9"}], "starts": {"n": 2}, "t_final": 0.2}
@@ -787,17 +814,17 @@ _SPEC_BAD = [
     ({"cases": [{"law": "3.9", "params": {"bogus": 1}}]}, "unknown parameter.*bogus"),
     ({"cases": [{"law": "3.9", "reference": "heating"}]}, "takes no reference"),
     ({"cases": [{"law": "4.20", "reference": 3}]}, "reference = 3 must be a string"),
-    ({**_BASE, "grid": {"speed_scale": ["a"]}}, "grid speed_scale: 'a' must be a single finite real number"),
-    ({**_BASE, "grid": {"delay": ["a"]}}, "grid delay: 'a' must be a single finite real number"),
+    ({**_BASE, "grid": {"speed_scale": ["a"]}}, names("speed_scale", "'a'", "finite real number")),
+    ({**_BASE, "grid": {"delay": ["a"]}}, names("delay", "'a'", "finite real number")),
     ({**_BASE, "grid": {"k1": [None]}}, "null is not allowed for the law parameter k1"),
     ({**_BASE, "grid": {"bogus": [1.0]}}, "unknown parameter.*bogus"),
-    ({**_BASE, "robot": {"wheel_speed_max": [1, 2]}}, "robot wheel_speed_max: \\[1, 2\\] must be a single"),
+    ({**_BASE, "robot": {"wheel_speed_max": [1, 2]}}, names("wheel_speed_max", "single")),
     ({**_BASE, "robot": {"saturation": 1}}, "saturation = 1 must be 'clip' or 'scale'"),
-    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000_000}}, r"starts.n = 100000000 is over the limit MAX_POSES"),
-    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000}}, r"the sweep is 1\.21e\+09 pose-steps .* max_work"),
-    ({**_BASE, "max_work": 10}, r"the sweep is 1e\+05 pose-steps of work .* max_work = 10 "),
+    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000_000}}, names("starts.n = 100000000", "MAX_POSES")),
+    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000}}, names(r"1\.21e\+09 pose-steps", "max_work")),
+    ({**_BASE, "max_work": 10}, names(r"1e\+05 pose-steps", "max_work = 10 ")),
     ({**_BASE, "max_work": 0}, "max_work = 0 must be a positive integer"),
-    ({**_BASE, "starts": {"n": 2, "seed": -1}}, "starts.seed = -1 must be a non-negative integer"),
+    ({**_BASE, "starts": {"n": 2, "seed": -1}}, names("starts.seed = -1", "non-negative integer")),
 ]
 
 

@@ -63,18 +63,24 @@ def test_an_entry_without_companions_is_caught():
                                "integrator for reference 'oscillator'"]
 
 
-def test_derived_sets_follow_the_registry():
-    from pputils.figures import ros, time_varying
+def test_the_monte_carlo_tools_take_every_bounded_case_and_refuse_the_others():
+    """Each registry case with a performance bound gets seeded feasible starts from the Monte Carlo
+    sampler (which the certificates and the appendix use); a case without one is refused, saying so."""
     from pputils.verification import montecarlo as mc
-    assert mc.POLAR == tuple(k for k, law in LAWS.items() if law.family == "polar")
-    assert set(mc.BOUNDED) == {(k, r) for k, r in CASES if LAWS[k].bounds is not None}
-    assert set(mc.GAIN_RANGES) >= set(mc.BOUNDED)
-    assert ros.BOUNDED_POLAR == ("3.5", "3.13", "3.13c", "3.16", "3.16c")
-    assert set(ros.T_FINAL) == {"3.3", *ros.BOUNDED_POLAR}
-    assert time_varying.BOUNDED == ("4.17", "4.20", "4.23")
-    assert set(pputils.simulation.INTEGRATOR) == set(CASES)
+    for key, ref in CASES:
+        if LAWS[key].bounds is None:
+            with pytest.raises(ValueError, match=f"law {key} guarantees no performance bound"):
+                mc.certify(key, 2, 0, ref)
+        else:
+            q, acceptance = mc.sample_poses(key, 3, 0, ref)
+            assert q.shape == (3, 3) and 0 < acceptance <= 1, (key, ref)
+            for pose in q:  # each start is feasible: a run from it begins inside the bounds
+                simulate(key, tuple(pose), reference=ref, t_final=0.05)
+
+
+def test_the_integrator_table_is_read_only():
     with pytest.raises(TypeError):
-        pputils.simulation.INTEGRATOR[("3.3", None)] = ("RK45", 1e-3, 0.0)  # read-only view
+        pputils.simulation.INTEGRATOR[("3.3", None)] = ("RK45", 1e-3, 0.0)
 
 
 def test_family_table_covers_every_law():

@@ -198,69 +198,54 @@ def test_cli_every_option_has_help_and_the_summary_carries_the_message():
     assert summary["message"].startswith(("at rest at the goal", "stopped at r", "reached t_final"))
 
 
-def _saved_run_check(tmp_path, saved, executed) -> subprocess.CompletedProcess:
-    """``pytest --nbval-saved-run`` (book/conftest.py, what `make test` runs after the book build) on
-    the notebook ``saved`` against its executed copy ``executed``: no kernel, a second or two."""
+def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
+    """`pytest --nbval-saved-run` (book/conftest.py; what `make test` runs after the book build)
+    compares saved outputs with an executed copy, no kernel. A real chapter as the executed copy;
+    the saved notebooks are: the same (passes); a digit changed in a saved output (fails, naming
+    the cell as Jupyter shows it and the refresh command); that change in a cell marked
+    ``# NBVAL_IGNORE_OUTPUT`` or tagged ``nbval-ignore-output`` (passes); other code in the cell
+    than the executed copy's (fails); no executed copy (fails). One pytest process for all."""
+    import copy
     import shutil
 
     import nbformat
-    (tmp_path / "run").mkdir(exist_ok=True)
-    nbformat.write(saved, tmp_path / "nb.ipynb")
-    nbformat.write(executed, tmp_path / "run" / "nb.ipynb")
-    shutil.copy(ROOT / "book" / "conftest.py", tmp_path / "conftest.py")
-    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:xdist", "--nbval-saved-run",
-                           str(tmp_path / "run"), "nb.ipynb"], capture_output=True, text=True, timeout=120,
-                          cwd=tmp_path)
+    executed = nbformat.read(ROOT / "book" / "ch6_conclusions.ipynb", as_version=4)
 
+    def code(nb):
+        return [c for c in nb.cells if c.cell_type == "code"]
 
-def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
-    """A number changed in a saved output of a real chapter: the check fails, naming the cell as
-    Jupyter shows it and the refresh command; unchanged, and with the change in an ignored cell, it passes."""
-    import copy
-
-    import nbformat
-    executed = nbformat.read(ROOT / "book" / "ch3_polar.ipynb", as_version=4)
-    code = [c for c in executed.cells if c.cell_type == "code"]
-    num = next(i for i, c in enumerate(code) if "NBVAL_IGNORE_OUTPUT" not in c.source
-               and "nbval-ignore-output" not in c.metadata.get("tags", [])
-               and any(o.output_type == "stream" and re.search(r"\d", o.text) for o in c.outputs))
-    assert _saved_run_check(tmp_path, executed, executed).returncode == 0
-
+    def printed(cell):  # (output, key) of the text outputs with a digit: printed, or glued into the prose
+        return [(o, "text") if o.output_type == "stream" else (o.data, k) for o in cell.outputs
+                for k in (["text"] if o.output_type == "stream" else [k for k in o.get("data", {}) if
+                                                                      k.endswith("text/plain")])
+                if re.search(r"\d", (o if o.output_type == "stream" else o.data)[k])]
+    num = next(i for i, c in enumerate(code(executed)) if printed(c) and "NBVAL" not in c.source
+               and not any(t.startswith("nbval") for t in c.metadata.get("tags", [])))
     stale = copy.deepcopy(executed)
-    cell = [c for c in stale.cells if c.cell_type == "code"][num]
-    out = next(o for o in cell.outputs if o.output_type == "stream" and re.search(r"\d", o.text))
-    out.text = re.sub(r"\d", lambda m: str((int(m.group()) + 1) % 10), out.text, count=1)
-    got = _saved_run_check(tmp_path, stale, executed)
-    assert got.returncode == 1, got.stdout[-2000:]
-    assert f"the cell shown as [{cell.execution_count}] in Jupyter (nbval's Cell {num}," in got.stdout
+    out, key = printed(code(stale)[num])[0]
+    out[key] = re.sub(r"\d", lambda m: str((int(m.group()) + 1) % 10), out[key], count=1)
+    comment, tag, other = copy.deepcopy(stale), copy.deepcopy(stale), copy.deepcopy(executed)
+    code(comment)[num].source = "# NBVAL_IGNORE_OUTPUT\n" + code(comment)[num].source
+    code(tag)[num].metadata.setdefault("tags", []).append("nbval-ignore-output")
+    code(other)[num].source += "\n"
+    (tmp_path / "run").mkdir()
+    for name, saved in {"same": executed, "stale": stale, "comment": comment, "tag": tag, "other": other,
+                        "unrun": executed}.items():
+        nbformat.write(saved, tmp_path / f"{name}.ipynb")
+        run = comment if name == "comment" else executed
+        if name != "unrun":
+            nbformat.write(run, tmp_path / "run" / f"{name}.ipynb")
+    shutil.copy(ROOT / "book" / "conftest.py", tmp_path / "conftest.py")
+    got = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rfE", "-p", "no:xdist", "--nbval-saved-run",
+                          str(tmp_path / "run"), "."], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    failed = sorted(set(re.findall(r"^(?:FAILED|ERROR) (\w+)\.ipynb::Cell (\d+)", got.stdout, re.M)))
+    assert got.returncode == 1 and ("stale", str(num)) in failed and ("other", str(num)) in failed, got.stdout[-3000:]
+    assert {name for name, _ in failed} == {"stale", "other", "unrun"}, failed
+    assert len([f for f in failed if f[0] != "unrun"]) == 2, failed
+    cell = code(stale)[num]
+    assert f"stale.ipynb: the cell shown as [{cell.execution_count}] in Jupyter (nbval's Cell {num}," in got.stdout
     assert "Cell outputs differ" in got.stdout and "make notebooks NB=" in got.stdout
-
-    for mark in ("comment", "tag"):  # either marker makes nbval ignore the cell's outputs
-        ignored, run = copy.deepcopy(stale), copy.deepcopy(executed)
-        cell = [c for c in ignored.cells if c.cell_type == "code"][num]
-        if mark == "comment":
-            cell.source = "# NBVAL_IGNORE_OUTPUT\n" + cell.source
-            [c for c in run.cells if c.cell_type == "code"][num].source = cell.source
-        else:
-            cell.metadata.setdefault("tags", []).append("nbval-ignore-output")
-        assert _saved_run_check(tmp_path, ignored, run).returncode == 0, mark
-
-
-def test_a_notebook_the_build_did_not_run_fails_the_check(tmp_path):
-    import nbformat
-    nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_code_cell("print(2 + 2)", execution_count=1,
-                                          outputs=[nbformat.v4.new_output("stream", name="stdout", text="4\n")])]
-    other = nbformat.v4.new_notebook()
-    other.cells = [nbformat.v4.new_code_cell("print(2 + 3)", execution_count=1,
-                                             outputs=[nbformat.v4.new_output("stream", name="stdout", text="4\n")])]
-    got = _saved_run_check(tmp_path, nb, other)  # executed from another version of the cell
-    assert got.returncode == 1 and "has other code in this cell" in got.stdout, got.stdout[-2000:]
-    (tmp_path / "run" / "nb.ipynb").unlink()
-    nbformat.write(nb, tmp_path / "nb.ipynb")
-    got = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:xdist", "--nbval-saved-run",
-                          str(tmp_path / "run"), "nb.ipynb"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert got.returncode == 1 and "did not run it" in got.stdout, got.stdout[-2000:]
+    assert "has other code in this cell" in got.stdout and "the book build did not run it" in got.stdout
 
 
 def test_install_cells_follow_the_repository_setting(tmp_path):
