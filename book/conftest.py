@@ -14,6 +14,7 @@ student looks for the ``[n]`` that Jupyter prints beside it, or for the first li
 """
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import nbformat
@@ -66,6 +67,11 @@ class SavedRunFile(IPyNbFile):
                                     f"the book build did not run it")
         run = nbformat.read(str(self.run_path), as_version=4)
         self.run_cells = [c for c in run.cells if c.cell_type == "code"]
+        # myst-nb moves glued values (`glue(name, value)`) out of the cells into <name>.glue.json
+        glue = self.run_path.with_suffix(".glue.json")
+        self.glued = json.loads(glue.read_text()) if glue.is_file() else {}
+        saved = {_glue_name(o) for c in self.nb.cells if c.cell_type == "code" for o in c.get("outputs", [])}
+        self.unsaved_glue = sorted(set(self.glued) - saved)
 
     def collect(self):
         for item in super().collect():
@@ -76,8 +82,27 @@ class SavedRunFile(IPyNbFile):
         pass
 
 
+def _glue_name(output) -> str | None:
+    return output.get("metadata", {}).get("scrapbook", {}).get("name")
+
+
 class SavedRunCell(IPyNbCell):
     """nbval's checks of one cell (errors, unrun reference with outputs, outputs), on the executed copy."""
+
+    def _run_outputs(self, cell) -> list:
+        """The executed copy's outputs of this cell, with its glued values put back where the saved
+        cell has them (myst-nb keeps them apart, by name); a name the run did not glue stays missing."""
+        rest = iter(cell.outputs)
+        outs = []
+        for saved in self.cell.outputs:
+            name = _glue_name(saved)
+            if name is None:
+                outs.extend(o for o in [next(rest, None)] if o is not None)
+            elif name in self.parent.glued:
+                g = self.parent.glued[name]
+                prefix = g["metadata"]["scrapbook"].get("mime_prefix", "")
+                outs.append(nbformat.from_dict({**g, "data": {prefix + k: v for k, v in g["data"].items()}}))
+        return outs + list(rest)
 
     def runtest(self):
         if self.options["skip"]:
@@ -86,7 +111,7 @@ class SavedRunCell(IPyNbCell):
         if self.cell_num >= len(cells) or cells[self.cell_num].source != self.cell.source:
             self.raise_cell_error(f"the executed copy {self.parent.run_path} has other code in this cell: "
                                   f"it was run from another version of the notebook")
-        outs = coalesce_streams(cells[self.cell_num].outputs)
+        outs = coalesce_streams(self._run_outputs(cells[self.cell_num]))
         self.test_outputs = outs
         errors = [o for o in outs if o.output_type == "error"]
         if errors and not self.options["check_exception"]:
@@ -97,6 +122,8 @@ class SavedRunCell(IPyNbCell):
         if self.options["check"] and not unrun:
             if not self.compare_outputs(outs, coalesce_streams(self.cell.outputs)):
                 self.raise_cell_error("Cell outputs differ", "\n".join(self.comparison_traceback))
+        if self.cell_num == len(cells) - 1 and self.parent.unsaved_glue:
+            self.raise_cell_error(f"the run glued values that no saved cell has: {', '.join(self.parent.unsaved_glue)}")
 
 
 def describe(item) -> str:

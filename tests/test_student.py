@@ -201,7 +201,7 @@ def test_cli_every_option_has_help_and_the_summary_carries_the_message():
 def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
     """`pytest --nbval-saved-run` (book/conftest.py; what `make test` runs after the book build)
     compares saved outputs with an executed copy, no kernel. A real chapter as the executed copy;
-    the saved notebooks are: the same (passes); a digit changed in a saved output (fails, naming
+    the saved notebooks are: the same (passes); a digit changed in a value glued into the prose (fails, naming
     the cell as Jupyter shows it and the refresh command); that change in a cell marked
     ``# NBVAL_IGNORE_OUTPUT`` or tagged ``nbval-ignore-output`` (passes); other code in the cell
     than the executed copy's (fails); no executed copy (fails). One pytest process for all."""
@@ -232,9 +232,16 @@ def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
     for name, saved in {"same": executed, "stale": stale, "comment": comment, "tag": tag, "other": other,
                         "unrun": executed}.items():
         nbformat.write(saved, tmp_path / f"{name}.ipynb")
-        run = comment if name == "comment" else executed
+        run = copy.deepcopy(comment if name == "comment" else executed)
+        glued = {}  # as myst-nb writes the run: glued values apart, in <name>.glue.json, by name
+        for cell in code(run):
+            for o in [o for o in cell.outputs if "scrapbook" in o.get("metadata", {})]:
+                prefix = o.metadata.scrapbook.mime_prefix
+                glued[o.metadata.scrapbook.name] = {**o, "data": {k[len(prefix):]: v for k, v in o.data.items()}}
+                cell.outputs.remove(o)
         if name != "unrun":
             nbformat.write(run, tmp_path / "run" / f"{name}.ipynb")
+            (tmp_path / "run" / f"{name}.glue.json").write_text(json.dumps(glued))
     shutil.copy(ROOT / "book" / "conftest.py", tmp_path / "conftest.py")
     got = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rfE", "-p", "no:xdist", "--nbval-saved-run",
                           str(tmp_path / "run"), "."], capture_output=True, text=True, timeout=300, cwd=tmp_path)
