@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import pydoc
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -197,25 +198,61 @@ def test_cli_every_option_has_help_and_the_summary_carries_the_message():
     assert summary["message"].startswith(("at rest at the goal", "stopped at r", "reached t_final"))
 
 
-def test_nbval_failure_names_the_jupyter_cell_and_the_refresh_command(tmp_path):
-    """book/conftest.py: a stale saved output is reported with Jupyter's [n] and `make notebooks NB=...`."""
+def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
+    """`pytest --nbval-saved-run` (book/conftest.py; what `make test` runs after the book build)
+    compares saved outputs with an executed copy, no kernel. A real chapter as the executed copy;
+    the saved notebooks are: the same (passes); a digit changed in a value glued into the prose (fails, naming
+    the cell as Jupyter shows it and the refresh command); that change in a cell marked
+    ``# NBVAL_IGNORE_OUTPUT`` or tagged ``nbval-ignore-output`` (passes); other code in the cell
+    than the executed copy's (fails); no executed copy (fails). One pytest process for all."""
+    import copy
     import shutil
 
     import nbformat
-    nb = nbformat.v4.new_notebook()
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    nb.cells = [nbformat.v4.new_code_cell("x = 1", execution_count=1),
-                nbformat.v4.new_code_cell("print(2 + 2)", execution_count=2,
-                                          outputs=[nbformat.v4.new_output("stream", name="stdout", text="5\n")])]
-    path = tmp_path / "stale.ipynb"
-    nbformat.write(nb, path)
+    executed = nbformat.read(ROOT / "book" / "ch6_conclusions.ipynb", as_version=4)
+
+    def code(nb):
+        return [c for c in nb.cells if c.cell_type == "code"]
+
+    def printed(cell):  # (output, key) of the text outputs with a digit: printed, or glued into the prose
+        return [(o, "text") if o.output_type == "stream" else (o.data, k) for o in cell.outputs
+                for k in (["text"] if o.output_type == "stream" else [k for k in o.get("data", {}) if
+                                                                      k.endswith("text/plain")])
+                if re.search(r"\d", (o if o.output_type == "stream" else o.data)[k])]
+    num = next(i for i, c in enumerate(code(executed)) if printed(c) and "NBVAL" not in c.source
+               and not any(t.startswith("nbval") for t in c.metadata.get("tags", [])))
+    stale = copy.deepcopy(executed)
+    out, key = printed(code(stale)[num])[0]
+    out[key] = re.sub(r"\d", lambda m: str((int(m.group()) + 1) % 10), out[key], count=1)
+    comment, tag, other = copy.deepcopy(stale), copy.deepcopy(stale), copy.deepcopy(executed)
+    code(comment)[num].source = "# NBVAL_IGNORE_OUTPUT\n" + code(comment)[num].source
+    code(tag)[num].metadata.setdefault("tags", []).append("nbval-ignore-output")
+    code(other)[num].source += "\n"
+    (tmp_path / "run").mkdir()
+    for name, saved in {"same": executed, "stale": stale, "comment": comment, "tag": tag, "other": other,
+                        "unrun": executed}.items():
+        nbformat.write(saved, tmp_path / f"{name}.ipynb")
+        run = copy.deepcopy(comment if name == "comment" else executed)
+        glued = {}  # as myst-nb writes the run: glued values apart, in <name>.glue.json, by name
+        for cell in code(run):
+            for o in [o for o in cell.outputs if "scrapbook" in o.get("metadata", {})]:
+                prefix = o.metadata.scrapbook.mime_prefix
+                glued[o.metadata.scrapbook.name] = {**o, "data": {k[len(prefix):]: v for k, v in o.data.items()}}
+                cell.outputs.remove(o)
+        if name != "unrun":
+            nbformat.write(run, tmp_path / "run" / f"{name}.ipynb")
+            (tmp_path / "run" / f"{name}.glue.json").write_text(json.dumps(glued))
     shutil.copy(ROOT / "book" / "conftest.py", tmp_path / "conftest.py")
-    out = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "--nbval",
-                          "--nbval-current-env", str(path)], capture_output=True, text=True, timeout=300,
-                         cwd=tmp_path)
-    assert out.returncode == 1, out.stdout[-2000:]
-    assert "the cell shown as [2] in Jupyter (nbval's Cell 1" in out.stdout
-    assert "starting `print(2 + 2)`" in out.stdout and "make notebooks NB=" in out.stdout
+    got = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rfE", "-p", "no:xdist", "--nbval-saved-run",
+                          str(tmp_path / "run"), "."], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    failed = sorted(set(re.findall(r"^(?:FAILED|ERROR) (\w+)\.ipynb::Cell (\d+)", got.stdout, re.M)))
+    assert got.returncode == 1 and ("stale", str(num)) in failed and ("other", str(num)) in failed, got.stdout[-3000:]
+    assert {name for name, _ in failed} == {"stale", "other", "unrun"}, failed
+    assert len([f for f in failed if f[0] != "unrun"]) == 2, failed
+    cell = code(stale)[num]
+    assert f"stale.ipynb: the cell shown as [{cell.execution_count}] in Jupyter (nbval's Cell {num}," in got.stdout
+    assert "Cell outputs differ" in got.stdout and "make notebooks NB=" in got.stdout
+    assert "has other code in this cell" in got.stdout and "the book build did not run it" in got.stdout
 
 
 def test_install_cells_follow_the_repository_setting(tmp_path):
@@ -240,11 +277,17 @@ def test_install_cells_follow_the_repository_setting(tmp_path):
 
 
 def test_make_targets_work_from_any_folder(tmp_path):
-    out = subprocess.run(["make", "-n", "-f", str(ROOT / "Makefile"), "notebooks", "lab", "NB=book/ch3_polar.ipynb"],
-                         capture_output=True, text=True, cwd=tmp_path, timeout=60)
+    """Run from another folder, `make -f .../Makefile` still runs the project's tools on its files:
+    the notebooks target reaches scripts/execute_notebooks.py (which lists the book's notebooks
+    when asked for one it lacks), the lab target starts JupyterLab on book/ (its settings shown)."""
+    make = ["make", "--no-print-directory", "-f", str(ROOT / "Makefile")]
+    out = subprocess.run([*make, "notebooks", "NB=no-such-chapter"], capture_output=True, text=True, cwd=tmp_path,
+                         timeout=120)
+    assert out.returncode != 0 and "no notebook 'no-such-chapter'" in out.stderr and "ch3_polar" in out.stderr, out.stderr
+    out = subprocess.run([*make, "lab", "LAB_ARGS=--show-config"], capture_output=True, text=True, cwd=tmp_path,
+                         timeout=120)
     assert out.returncode == 0, out.stderr
-    assert f"cd {ROOT} && {ROOT}/.venv/bin/python scripts/execute_notebooks.py book/ch3_polar.ipynb" in out.stdout
-    assert f"{ROOT}/.venv/bin/jupyter lab --ServerApp.root_dir={ROOT}/book" in out.stdout
+    assert f"root_dir = '{ROOT / 'book'}'" in out.stdout.replace('"', "'"), out.stdout
 
 
 def test_q0_everywhere():
