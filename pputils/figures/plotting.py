@@ -875,6 +875,20 @@ def freeze_layout(fig, dpi: float = NOTEBOOK_DPI) -> None:
         ax.yaxis._autolabelpos = False
 
 
+def detach(fig) -> "plt.Figure":
+    """Take ``fig`` out of pyplot and give it its own Agg canvas; returns it.
+
+    A live explorer keeps its figure across cells. Left in pyplot, the inline backend would
+    show it under the widget when the cell ends and then close it, and closing a figure
+    (matplotlib >= 3.10) resets its canvas to a ``FigureCanvasBase`` that cannot render.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    plt.close(fig)
+    FigureCanvasAgg(fig)
+    return fig
+
+
 def render_live(fig) -> bytes:
     """PNG of a frozen figure (:func:`freeze_layout`): one draw of its canvas, no layout pass."""
     import io
