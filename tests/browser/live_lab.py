@@ -175,3 +175,46 @@ def test_live_explorer_in_jupyterlab(lab, browser):
     cell.screenshot(path=str(shots / "live_lab_error.png"))
     assert not foreign, f"requests left 127.0.0.1: {foreign[:5]}"
     page.close()
+
+
+#: MyST that must never show as text in a rendered markdown cell
+RAW_MYST = ("{glue", "{eval}", ":::{", "```{", ":label:", ":class:", "{numref}", "{cite}", "{ref}")
+
+
+def test_run_all_reads_as_on_the_site(lab, browser):
+    """Run All on the chapter: the markdown is rendered MyST (jupyterlab-myst), every computed
+    number of the prose (``{eval}`claims.glued.NAME` ``) shows its value, the solutions of the
+    exercises are collapsed."""
+    url, token = lab
+    cells = json.loads(NOTEBOOK.read_text())["cells"]
+    names = sorted({m for c in cells if c["cell_type"] == "markdown"
+                    for m in re.findall(r"\{eval\}`claims\.glued\.(\w+)`", "".join(c["source"]))})
+    assert names, "the chapter quotes no computed number"
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.goto(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}", wait_until="domcontentloaded")
+    page.wait_for_function("(() => { const k = window.jupyterapp && jupyterapp.shell.currentWidget &&"
+                           " jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
+                           " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
+    page.evaluate("async () => { await jupyterapp.commands.execute('notebook:run-all-cells'); }")
+    page.wait_for_function("(() => { const p = jupyterapp.shell.currentWidget;"
+                           " return p.sessionContext.session.kernel.status === 'idle' &&"
+                           " !document.querySelector('.jp-InputPrompt')?.textContent.includes('*') &&"
+                           " [...document.querySelectorAll('.jp-InputPrompt')].every(e => !e.textContent.includes('*')); })()",
+                           timeout=4 * RUN_TIMEOUT_MS)
+    page.wait_for_timeout(3000)   # the last markdown cells' expressions come back from the kernel
+    rendered = page.locator(".jp-MarkdownCell .jp-RenderedMarkdown, .jp-MarkdownCell .myst")
+    texts = rendered.all_inner_texts()
+    assert texts, "no rendered markdown cell"
+    raw = [(t[:80], token_) for t in texts for token_ in RAW_MYST if token_ in t]
+    assert not raw, f"raw MyST in rendered markdown: {raw[:5]}"
+    unevaluated = [t for t in texts if "claims.glued." in t]
+    assert not unevaluated, f"numbers not evaluated: {[t[:120] for t in unevaluated[:3]]}"
+    errors = page.locator(".jp-Notebook [data-mime-type='application/vnd.jupyter.error']")
+    assert errors.count() == 0, errors.first.inner_text()[:500]
+    # solutions collapsed: their text is in the page but not visible until opened
+    solution = page.get_by_text("The surprise is the time to the goal", exact=False).first
+    assert solution.count() == 1 and not solution.is_visible(), "a solution is in plain view"
+    shots = Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots"))
+    shots.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(shots / "live_lab_run_all.png"))
+    page.close()
