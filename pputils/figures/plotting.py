@@ -66,9 +66,18 @@ def display_scale(fig) -> float:
     return min(width_in * NOTEBOOK_DPI, DISPLAY_PX) / width_in / 72.0
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 9.0, height: float = 3.0, **kw):
-    """A figure with a grid of axes, sized for the book (width in inches, height per row)."""
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height * nrows), squeeze=False,
+def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 9.0, height: float = 3.0, squeeze: bool = True,
+               **kw):
+    """A figure and its axes, sized for the book: ``width`` in inches, ``height`` per row.
+
+    As ``plt.subplots``: ``new_figure(1, 3)`` gives a 1-D array of three axes (``axs[0]``),
+    ``new_figure(2, 2)`` a 2-D one, ``new_figure()`` one ``Axes``; ``squeeze=False`` always a 2-D array.
+
+    >>> fig, axs = new_figure(1, 3)
+    >>> axs.shape
+    (3,)
+    """
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height * nrows), squeeze=squeeze,
                              layout="constrained", **kw)
     return fig, axes
 
@@ -314,7 +323,7 @@ def plot_path(ax, res: SimulationResult, *, title: str | None = None, n_poses: i
     """The path in the plane with a few poses drawn along it, the start and the goal.
 
     Equal aspect with the axes box fitted to the data (no empty margins inside the axes).
-    ``zoom`` (default: when :func:`oscillates_near_goal`) adds an inset around the goal.
+    ``zoom`` (default: when the run oscillates near the goal) adds an inset around the goal.
     Several runs may be drawn on one axes; limits cover all of them.
     """
     path, = ax.plot(res.x, res.y, style, color=color, label=label)
@@ -658,7 +667,7 @@ def _legend_outside(ax, leg):
 def summary(*results: SimulationResult, labels: list[str] | None = None, tol: float = 0.01) -> str:
     """The small table printed under each simulated figure.
 
-    Columns: time to the goal (pose error < ``tol``), peak |v| and |omega|, and the
+    Columns: time to the goal (pose error < ``tol``), peak ``|v|`` and ``|omega|``, and the
     smallest margin to each bound. Numbers are rounded so that the text is stable.
     """
     rows = []
