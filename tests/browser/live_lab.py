@@ -90,7 +90,7 @@ def lab(tmp_path_factory):
                 log.flush()
                 pytest.fail(f"JupyterLab did not start:\n{(work / 'lab.log').read_text()[-3000:]}")
             time.sleep(0.5)
-        yield url, token
+        yield url, token, book
     finally:
         proc.terminate()
         try:
@@ -116,8 +116,24 @@ def _is_figure(src: str) -> bool:
     return src.startswith(("data:image/png", "blob:"))
 
 
+def test_open_and_save_changes_no_byte(lab, browser):
+    """Opening the chapter (its kernel starts) and saving it unchanged rewrites the same bytes:
+    ``git status`` stays clean after a JupyterLab session."""
+    url, token, book = lab
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.goto(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}", wait_until="domcontentloaded")
+    page.wait_for_function("(() => { const k = window.jupyterapp && jupyterapp.shell.currentWidget &&"
+                           " jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
+                           " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
+    page.evaluate("async () => { await jupyterapp.commands.execute('docmanager:save'); }")
+    page.wait_for_timeout(2000)
+    saved = (book / NOTEBOOK.name).read_bytes()
+    page.close()
+    assert saved == NOTEBOOK.read_bytes(), "JupyterLab rewrote the notebook on save"
+
+
 def test_live_explorer_in_jupyterlab(lab, browser):
-    url, token = lab
+    url, token, _ = lab
     index = _explorer_index()
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     foreign: list[str] = []
@@ -185,7 +201,7 @@ def test_run_all_reads_as_on_the_site(lab, browser):
     """Run All on the chapter: the markdown is rendered MyST (jupyterlab-myst), every computed
     number of the prose (``{eval}`claims.glued.NAME` ``) shows its value, the solutions of the
     exercises are collapsed."""
-    url, token = lab
+    url, token, _ = lab
     cells = json.loads(NOTEBOOK.read_text())["cells"]
     names = sorted({m for c in cells if c["cell_type"] == "markdown"
                     for m in re.findall(r"\{eval\}`claims\.glued\.(\w+)`", "".join(c["source"]))})
@@ -207,6 +223,8 @@ def test_run_all_reads_as_on_the_site(lab, browser):
     assert texts, "no rendered markdown cell"
     raw = [(t[:80], token_) for t in texts for token_ in RAW_MYST if token_ in t]
     assert not raw, f"raw MyST in rendered markdown: {raw[:5]}"
+    unknown = page.get_by_text("Unknown Directive", exact=False)
+    assert unknown.count() == 0, "a directive jupyterlab-myst does not know"
     unevaluated = [t for t in texts if "claims.glued." in t]
     assert not unevaluated, f"numbers not evaluated: {[t[:120] for t in unevaluated[:3]]}"
     errors = page.locator(".jp-Notebook [data-mime-type='application/vnd.jupyter.error']")
