@@ -58,6 +58,22 @@ def test_live_mode_builds_ipywidgets_and_redraws():
     assert "k1 must be positive" in error.value
 
 
+def test_an_unexpected_error_is_shown_with_its_traceback():
+    def broken(k1: float = 1.0):
+        fig, ax = plt.subplots()
+        if k1 > 1:
+            raise KeyError("a bug")
+        return fig
+
+    box = explore(broken, k1=(0.5, 2.0, 0.5, 1.0))
+    slider = box.children[0].children[0]
+    slider.value = 2.0
+    assert "KeyError" in box.children[1].value and "Traceback" in box.children[1].value
+    assert box.children[2].layout.display == "none"          # no stale figure beside it
+    slider.value = 1.0
+    assert box.children[1].value == "" and box.children[2].layout.display is None
+
+
 def test_static_mode_shows_no_widget(monkeypatch):
     monkeypatch.setenv(explorer.STATIC_ENV, "1")
     from ipywidgets.widgets import widget
