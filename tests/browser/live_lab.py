@@ -6,10 +6,18 @@ Run by ``scripts/browser.sh`` (so by ``make test``) with the network off, like t
 
 What it does, as a student would after ``make lab``: start JupyterLab (token, no browser,
 127.0.0.1, a copy of ``book/ch3_polar.ipynb`` in a temporary folder so the checkout is never
-written), open the notebook in Debian's chromium, run the cells up to the explorer of
-Fig 3.3 (law (3.5)), move its ``k2`` slider and see the figure change, then set ``k3 = 0.5``,
-which (3.6) forbids, and see the error message. Cost: ~30-60 s (kernel start, the cells above
-the explorer, two redraws).
+written), open the notebook in Debian's chromium and
+
+* save it unchanged: the same bytes (``git status`` stays clean after a session);
+* run the cells up to the explorer of Fig 3.3 (law (3.5)), move its ``k2`` slider and see the
+  figure change, then set ``k3 = 0.5``, which (3.6) forbids, and see the error message;
+* *Run All*: no rendered markdown cell shows raw MyST (jupyterlab-myst renders it), every
+  computed number of the prose is evaluated, the exercises' solutions are collapsed.
+
+Only chapter 3 (the largest: 11 explorers, 79 quoted numbers): *Run All* on every chapter
+would add about 15 min on a 2-core machine. Cost here: ~2-8 min (kernel start, the chapter's
+cells, redraws), depending on the machine's load. Every explorer of every chapter is moved in
+a real kernel by ``tests/test_widgets.py`` instead.
 """
 from __future__ import annotations
 
