@@ -7,7 +7,7 @@ The companion package of the pp-unicycle book::
     res.summary()
 
 ``pputils.LAWS`` holds every law of the thesis by equation number (``help(pputils.LAWS["3.16"])``);
-``pputils.custom_law`` wraps a law of your own (:mod:`pputils.custom`, loaded on first use). The
+``pputils.custom_law`` wraps a law of your own (``pputils.custom``, loaded on first use). The
 reading map of the core is in the README.
 """
 from . import laws  # noqa: F401 (its entries fill LAWS)

@@ -22,7 +22,7 @@ METHODS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": 
 _EXPLICIT = (RK23, RK45, DOP853)
 _EPS = np.finfo(float).eps  # event times are located to 4 EPS, as solve_ivp does
 
-#: Every way a run ends: its name -> (status of the result, message). The messages are formatted with
+#: Every way a run ends, its name -> (status of the result, message). The messages are formatted with
 #: the run's facts (law, t, t_final, the bound, the budget...) by :func:`outcome`.
 OUTCOMES = {
     "t_final": ("t_final", "reached t_final = {t_final:g} s"),

@@ -18,9 +18,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-#: most output samples t_final / dt + 1 of one run (a result holds ~20 arrays of that length: ~160 MB)
+#: most output samples t_final / dt + 1 of one run (a result holds ~20 arrays of that length, ~160 MB)
 MAX_SAMPLES = 1_000_000
-#: shortest horizon (s): below ~1e-300 s LSODA's steps become subnormal and it never ends
+#: shortest horizon in s (below ~1e-300 s LSODA's steps become subnormal and it never ends)
 MIN_T_FINAL = 1e-9
 
 

@@ -8,6 +8,7 @@ propagates with its own traceback, with a note saying where (time and coordinate
 from __future__ import annotations
 
 import inspect
+import math
 from types import SimpleNamespace
 from typing import Callable, Mapping
 
@@ -18,13 +19,17 @@ from .families import FAMILIES, initial_coordinates
 from .laws import XI0_DEFAULT, heating_defaults, oscillator_defaults
 from .registry import Law, Params
 
-__all__ = ["custom_law", "pointwise"]
+__all__ = ["custom_law"]
 
 _HINT = " (declare each name in custom_law(params={...}))"
 
 
 def _stack(results: list, shape: tuple):
-    first = results[0]
+    """The results of a call per point as arrays; a point that raised an ArithmeticError (None) is nan there."""
+    first = next((r for r in results if r is not None), (math.nan, math.nan))
+    nan = {k: (math.nan, math.nan) for k in first} if isinstance(first, Mapping) else \
+        tuple(math.nan for _ in first) if isinstance(first, tuple) else math.nan
+    results = [nan if r is None else r for r in results]
     if isinstance(first, Mapping):
         return {k: tuple(np.array([float(r[k][i]) for r in results]).reshape(shape) for i in (0, 1)) for k in first}
     if isinstance(first, tuple):
@@ -47,7 +52,8 @@ def pointwise(fn: Callable) -> Callable:
     """``fn(t, *coords, p)`` (or ``bounds(t, p)``) that also takes arrays: if ``fn`` fails on them
     (``math.cos``, ``if gamma > 0:``), it is called once per point and the results are stacked.
 
-    An exception raised at a point propagates as it is, with a note naming the point.
+    An exception raised at a point propagates as it is, with a note naming the point; on arrays, an
+    ArithmeticError (division by zero, overflow) gives nan at that point, as numpy would.
     ``wrapper.per_point()`` says whether the last call on arrays went point by point.
     """
     state = {"arrays": True}
@@ -81,8 +87,11 @@ def pointwise(fn: Callable) -> Callable:
 
         def point(i):
             q = {k: at(v, i, shape) for k, v in p.items()}
-            return call(at(t, i, shape), (*(at(c, i, shape) for c in args[:-1]),
-                                          Params(q, p.law, p.hint) if isinstance(p, Params) else q))
+            try:
+                return call(at(t, i, shape), (*(at(c, i, shape) for c in args[:-1]),
+                                              Params(q, p.law, p.hint) if isinstance(p, Params) else q))
+            except ArithmeticError:  # plain-float math where numpy gives inf or nan: nan at that point
+                return None
         return _stack([point(i) for i in np.ndindex(shape)], shape)
 
     wrapper.per_point = lambda: not state["arrays"]
@@ -90,10 +99,11 @@ def pointwise(fn: Callable) -> Callable:
     return wrapper
 
 
-def _signature(fn, role: str, args: tuple, key: str, family: str) -> None:
+def _signature(fn, role: str, args: tuple, key: str, family: str, returns: str = "") -> None:
     """``ValueError`` unless ``fn`` is a function accepting the family's positional arguments."""
     if not callable(fn):
-        raise ValueError(f"{role} must be a function, got {fn!r:.80} ({validate.article(fn)})")
+        raise ValueError(f"{role} must be a function{'' if role == 'control' else ' or None'}, got {fn!r:.80} "
+                         f"({validate.article(fn)})")
     try:
         sig = inspect.signature(fn)
     except (TypeError, ValueError):  # a builtin without a signature: nothing to check
@@ -103,7 +113,7 @@ def _signature(fn, role: str, args: tuple, key: str, family: str) -> None:
     except TypeError as exc:
         name = getattr(fn, "__name__", type(fn).__name__)
         raise ValueError(f"custom law {key}: {role} of family {family!r} must take {len(args)} arguments "
-                         f"{role}({', '.join(args)}), but {name}{sig} does not: {exc}") from None
+                         f"{role}({', '.join(args)}){returns}, but {name}{sig} does not: {exc}") from None
 
 
 def _zero(t, *args):
@@ -111,10 +121,14 @@ def _zero(t, *args):
     return 0.0 * args[0]
 
 
-def _real(value) -> bool:
+def _real(value, finite: bool = True) -> bool:
+    """A real number that fits a float (or a one-element real array); ``finite``: and is finite."""
     if isinstance(value, np.ndarray):
         return value.size == 1 and value.dtype.kind in "iuf"
-    return validate.is_real(value)
+    try:
+        return validate.is_real(value) and (not finite or bool(np.isfinite(float(value))))
+    except OverflowError:  # an int beyond the float range
+        return False
 
 
 def _first_call(law: Law, coordinates: tuple) -> None:
@@ -134,7 +148,7 @@ def _first_call(law: Law, coordinates: tuple) -> None:
     out = law.control(0.0, *seen)
     if not (isinstance(out, (tuple, list, np.ndarray)) and len(out) == 2 and all(map(_real, out))):
         raise ValueError(f"custom law {law.key}: the control function returned {out!r:.80} at the start (-1, -1, 0); "
-                         f"it must return {fam.returns.split(',')[0]}: two real numbers")
+                         f"it must return {fam.returns}: two real numbers")
     if law.bounds is None:
         return
     out = law.bounds(0.0, p)
@@ -144,7 +158,8 @@ def _first_call(law: Law, coordinates: tuple) -> None:
     for name, pair in out.items():
         if name not in coordinates:
             raise ValueError(f"{head}, with coordinates among {', '.join(coordinates)}; got {name!r}")
-        if not (isinstance(pair, (tuple, list)) and len(pair) == 2 and all(map(_real, pair)) and pair[0] < pair[1]):
+        if not (isinstance(pair, (tuple, list)) and len(pair) == 2 and all(_real(v, False) for v in pair)
+                and pair[0] < pair[1]):
             raise ValueError(f"{head} with real numbers lower < upper; at t = 0 the bound on {name} is {pair!r:.80}")
 
 
@@ -198,7 +213,7 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
     >>> pputils.custom_law(lambda t, r, gamma, p: (r, gamma))
     Traceback (most recent call last):
         ...
-    ValueError: custom law custom: control of family 'polar' must take 5 arguments control(t, r, gamma, delta, p), but <lambda>(t, r, gamma, p) does not: too many positional arguments
+    ValueError: custom law custom: control of family 'polar' must take 5 arguments control(t, r, gamma, delta, p) -> (v, omega), but <lambda>(t, r, gamma, p) does not: too many positional arguments
     """
     if family not in FAMILIES:
         raise ValueError(f"family must be 'polar', 'tv' or 'dfl', got {family!r}")
@@ -209,21 +224,25 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
                            ("vdot_claim", vdot_claim, ("t", *fam.claim_args, "p")), ("bounds", bounds, ("t", "p")),
                            ("checks", checks, ("p",))):
         if fn is not None or role == "control":
-            _signature(fn, role, args, key, family)
+            _signature(fn, role, args, key, family, f" -> {fam.returns}" if role == "control" else "")
+    if params is not None and not isinstance(params, Mapping):
+        raise ValueError(f"params must be a dict of parameter names to numbers ({{'k1': 1.0}}), got {params!r:.80} "
+                         f"({validate.article(params)})")
     base = validate.params({} if params is None else params, "(custom_law)")
     t_final = validate.positive(t_final, "t_final")
     defaults = {"polar": {"none": base}, "dfl": {"none": {"xi0": XI0_DEFAULT, **base}},
                 "tv": {"heating": {**heating_defaults(), **base},
                        "oscillator": {**oscillator_defaults(0.4, 2.0), **base}}}[family]
 
-    def with_params(fn):  # your function sees p as a Params that names your law in a missing-key error
+    def with_params(fn, pair=False):  # your function sees p as a Params that names your law in a missing-key error
         def call(*args):
             p = args[-1]
-            return fn(*args[:-1], p if isinstance(p, Params) and p.hint else Params(p, key, _HINT))
+            out = fn(*args[:-1], p if isinstance(p, Params) and p.hint else Params(p, key, _HINT))
+            return tuple(out) if pair and isinstance(out, (list, np.ndarray)) and len(out) == 2 else out
         call.__name__, call.__doc__ = getattr(fn, "__name__", "your function"), fn.__doc__
         return pointwise(call)
 
-    law = Law(key, title, family, with_params(control), with_params(lyapunov) if lyapunov else _zero,
+    law = Law(key, title, family, with_params(control, pair=True), with_params(lyapunov) if lyapunov else _zero,
               with_params(vdot_claim) if vdot_claim else _zero, {"law": "yours"}, defaults,
               {r: t_final for r in defaults}, bounds=with_params(bounds) if bounds else None,
               checks=(lambda p: checks(Params(p, key, _HINT))) if checks else None, references=tuple(defaults),

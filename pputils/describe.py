@@ -64,7 +64,8 @@ def describe(law) -> str:
     fam = FAMILIES[law.family]
     eqs = ", ".join(f"{k} {v}" for k, v in law.equations.items())
     lines = [f"Law {law.key}: {law.title}", "",
-             f"family {law.family!r}: control({', '.join(fam.args)}) -> {fam.returns}",
+             f"family {law.family!r}: control({', '.join(fam.args)}) -> {fam.returns}"
+             + (", applied as v = vd cos e3 - u1, omega = -u2 (4.1)" if law.family == "tv" else ""),
              f"equations: {eqs}", f"bounded coordinates: {', '.join(law.bounded_coordinates()) or 'none'}",
              f"references: {', '.join(law.references)}"]
     if not law.claim_holds:

@@ -127,7 +127,7 @@ FAMILIES: Mapping[str, Family] = MappingProxyType({
     "polar": Family("polar", _POLAR, ("t", *_POLAR, "p"), "(v, omega)", _POLAR, _POLAR,
                     lambda ref: (), lambda p, ref: [], _polar, events=("singular",), start=_polar_start),
     "tv": Family("tv", ("e1", "e2", "e3", "xd", "vd"), ("t", "e1", "e2", "e3", "vd", "p"),
-                 "(u1, u2), applied as v = vd cos e3 - u1, omega = -u2 (4.1)", ("e1", "e2", "e3"),
+                 "(u1, u2)", ("e1", "e2", "e3"),
                  ("e1", "e2", "e3", "vd"), lambda ref: ("xd",) if ref == "heating" else ("xd", "vdx"),
                  lambda p, ref: refs.initial_state(ref, p), _tv),
     "dfl": Family("dfl", (*_DFL, "xi"), ("t", *_DFL, "p"), "(u1, u2) = (x'', y'') (section 2.3)", _DFL, _DFL,
@@ -135,7 +135,7 @@ FAMILIES: Mapping[str, Family] = MappingProxyType({
                   start=_dfl_start),
 })
 
-#: named stop events a family may list: ``event(t, y)`` crosses zero downwards when it happens
+#: named stop events a family may list, each ``event(t, y)`` crossing zero downwards when it happens
 EVENTS: Mapping[str, Callable] = MappingProxyType({
     "singular": lambda t, y: math.hypot(y[0], y[1]) - R_MIN,
 })

@@ -105,7 +105,7 @@ def goal_error(xg: ArrayLike, yg: ArrayLike, thg: ArrayLike, regulates_heading: 
 def polar(x: ArrayLike, y: ArrayLike, theta: ArrayLike) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
     """Polar coordinates (3.1) of a goal-frame pose, angles wrapped to (-pi, pi].
 
-    r = |(x, y)|, gamma = atan2(y, x) - theta + pi (heading to goal direction), delta = gamma + theta.
+    ``r = |(x, y)|``, gamma = atan2(y, x) - theta + pi (heading to goal direction), delta = gamma + theta.
     Both angles are undefined at r = 0, where the simulators stop.
 
     Examples
@@ -143,10 +143,6 @@ def tracking_error(x: ArrayLike, y: ArrayLike, theta: ArrayLike,
 
 def tracking_error_rates(e1: ArrayLike, e2: ArrayLike, e3: ArrayLike, v: ArrayLike, omega: ArrayLike,
                          vd: ArrayLike, omega_d: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
-    """Error dynamics, derived from :func:`tracking_error` along (2.1)::
-
-        e1' = v_d cos e3 - v + omega e2
-        e2' = v_d sin e3 - omega e1      # the printed (4.3) has "+ e1 omega" (errata)
-        e3' = omega_d - omega
-    """
+    """Error dynamics, derived from :func:`tracking_error` along (2.1): e1' = v_d cos e3 - v + omega e2,
+    e2' = v_d sin e3 - omega e1 (the printed (4.3) has "+ e1 omega": errata), e3' = omega_d - omega."""
     return vd * np.cos(e3) - v + omega * e2, vd * np.sin(e3) - omega * e1, omega_d - omega

@@ -191,7 +191,7 @@ def sin2_over(x: ArrayLike) -> ArrayLike:
 
 
 def sin_ratio(x: ArrayLike, rho: ArrayLike) -> ArrayLike:
-    """sin(x)/sin(x/rho), rho at x = 0 (C.4, D.2); valid while |x/rho| < pi, nan for rho = 0.
+    """sin(x)/sin(x/rho), rho at x = 0 (C.4, D.2); valid while ``|x/rho| < pi``, nan for rho = 0.
 
     Examples
     --------

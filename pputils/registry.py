@@ -1,6 +1,6 @@
-"""The registry of laws: :class:`Law` (one record holds every fact about a law), ``LAWS``, lookups.
+"""The registry of laws: :class:`~pputils.registry.Law` (one record holds every fact about a law), ``LAWS``, lookups.
 
-:mod:`pputils.laws` fills ``LAWS`` with one :func:`register` call per law of the thesis.
+:mod:`pputils.laws` fills ``LAWS`` with one ``register`` call per law of the thesis.
 
 Glossary of the recurring parameter names (the thesis' symbols; a suffix ``_r`` or ``_g`` names the
 bound on r or on gamma):
@@ -9,14 +9,14 @@ bound on r or on gamma):
   with rho0 > rho_inf > 0, l > 0;
 * ``M`` -- the bound on the side opposite to e(0) is -M rho(t) (2.2), 0 < M <= 1;
 * ``k1, k2, k3`` -- the gains of each law (``k2bar`` the lateral gain of (4.2));
-* ``rho_bar`` -- the constant bound |e3| < (pi/2) rho_bar of (4.19), 0 < rho_bar <= 1;
+* ``rho_bar`` -- the constant bound ``|e3| < (pi/2) rho_bar`` of (4.19), 0 < rho_bar <= 1;
 * ``k4, k5`` (heating function (4.4)), ``kd, kn2, xd0, vd0`` (oscillator (4.8)-(4.9));
 * ``xi0`` -- the start of the DFL integrator xi = v (section 2.3), non-zero.
 
 Parameters
 ----------
 law, key : str or Law
-    A key of ``LAWS`` (the thesis' equation number as a string, ``"4.20"``) or a :class:`Law`.
+    A key of ``LAWS`` (the thesis' equation number as a string, ``"4.20"``) or a :class:`~pputils.registry.Law`.
 reference : {"heating", "oscillator"}, optional
     The generator of a chapter-4 law (default its first, heating); None for the other laws.
 q0, goal : (x, y, theta), optional
@@ -102,7 +102,7 @@ class Law:
         Thesis equation numbers of the law, V, the claim and the bound.
     defaults : mapping
         Per reference (``"none"``, ``"heating"``, ``"oscillator"``) the default parameters; a value
-        may be a :class:`FromStart` (of the start) or a :class:`Derived` (of earlier parameters).
+        may be a ``FromStart`` (of the start) or a ``Derived`` (of earlier parameters).
     t_final : mapping
         Default simulated time per reference (s).
     bounds : callable or None
@@ -212,13 +212,13 @@ LAWS: dict[str, Law] = {}
 
 
 def register(law: Law) -> Law:
-    """Add ``law`` to :data:`LAWS` under its key."""
+    """Add ``law`` to :data:`~pputils.LAWS` under its key."""
     LAWS[law.key] = law
     return law
 
 
 def get_law(key: "str | Law") -> Law:
-    """The law of a key (a :class:`Law` is returned as it is); ``ValueError`` lists the known keys.
+    """The law of a key (a :class:`~pputils.registry.Law` is returned as it is); ``ValueError`` lists the known keys.
 
     Examples
     --------

@@ -1,12 +1,12 @@
-"""Closed-loop simulation of the unicycle (2.1) under any law: :func:`simulate` and its result.
+"""Closed-loop simulation of the unicycle (2.1) under any law: :func:`~pputils.simulate` and its result.
 
 The state is the pose in the goal's frame plus the law family's own states; the law reads its
 coordinates from the pose (:mod:`pputils.families`), as a robot would. The position gets a tiny
-absolute tolerance (:data:`ATOL_POS`): the polar laws' angles keep converging after the position
+absolute tolerance (``ATOL_POS``): the polar laws' angles keep converging after the position
 has. Each law has a measured integrator (``Law.integrator``), stepped as ``solve_ivp`` does
-(:mod:`pputils._stepper`). A run that started gives a :class:`SimulationResult` with a ``status``;
-with ``errors="raise"`` (the default) a failure raises :class:`SimulationError` (a bound crossing
-:class:`BoundViolation`) carrying that result in ``.result``.
+(:mod:`pputils._stepper`). A run that started gives a :class:`~pputils.SimulationResult` with a ``status``;
+with ``errors="raise"`` (the default) a failure raises :class:`~pputils.SimulationError` (a bound crossing
+:class:`~pputils.BoundViolation`) carrying that result in ``.result``.
 
 Parameters
 ----------
@@ -51,7 +51,7 @@ __all__ = ["simulate", "SimulationResult", "SimulationError", "BoundViolation", 
 METHOD, RTOL, ATOL = "LSODA", 1e-8, 1e-10
 #: absolute tolerance on the two position components
 ATOL_POS = 1e-16
-#: work budget of one run: right-hand-side evaluations, 13 times the largest figure's (23,231, law 2.19)
+#: work budget of one run in right-hand-side evaluations, 13 times the largest figure's (23,231, law 2.19)
 MAX_EVALS = 300_000
 #: longest horizon (s) accepted (an hour; the thesis' longest run is 60 s)
 MAX_T_FINAL = 3600.0
@@ -69,7 +69,7 @@ INTEGRATOR: Mapping[tuple[str, str | None], tuple[str, float, float]] = MappingP
 
 
 def integrator(law: "str | Law", reference: str | None = None) -> tuple[str, float, float]:
-    """(method, rtol, atol) that :func:`simulate` uses for ``law`` by default."""
+    """(method, rtol, atol) that :func:`~pputils.simulate` uses for ``law`` by default."""
     law, reference = law_and_reference(law, reference)
     choice = law.integrator.get(reference or "none")
     if choice is None or LAWS.get(law.key) is not law:  # a custom or modified law gets the default
@@ -207,7 +207,7 @@ def settling_time(t: np.ndarray, err: np.ndarray, tol: float, interpolate: bool 
 
 
 def first_arrival(t: np.ndarray, err: np.ndarray, tol: float) -> float | None:
-    """First time ``err`` drops below ``tol`` (None if never), interpolated as :func:`settling_time`."""
+    """First time ``err`` drops below ``tol`` (None if never), interpolated as :func:`~pputils.simulation.settling_time`."""
     idx = np.flatnonzero(err < tol)
     if not idx.size:
         return None
@@ -277,7 +277,7 @@ class SimulationResult:
         return self.status in SUCCESS
 
     def raise_for_status(self) -> "SimulationResult":
-        """Raise the run's :class:`BoundViolation` or :class:`SimulationError` unless it succeeded; else return it."""
+        """Raise the run's :class:`~pputils.BoundViolation` or :class:`~pputils.SimulationError` unless it succeeded; else return it."""
         if self.status == "violated":
             raise BoundViolation(self.message, float(self.t[-1]), self.extra.get("coordinate", ""), self)
         if not self.success:
@@ -293,11 +293,11 @@ class SimulationResult:
 
     @property
     def goal_error(self) -> np.ndarray:
-        """Distance to the goal position plus |heading error| (heading left out for the DFL laws)."""
+        """Distance to the goal position plus ``|heading error|`` (heading left out for the DFL laws)."""
         return goal_error(*to_goal_frame(self.x, self.y, self.theta, self.goal), self.regulates_heading)
 
     def time_to_goal(self, tol: float = 0.01) -> float | None:
-        """Settling time of the goal error at ``tol`` (m + rad): :func:`settling_time`."""
+        """Settling time of the goal error at ``tol`` (m + rad): :func:`~pputils.simulation.settling_time`."""
         return settling_time(self.t, self.goal_error, tol)
 
     def margins(self) -> dict:
@@ -331,28 +331,28 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     Parameters
     ----------
     law : str or Law
-        A key of :data:`pputils.LAWS` (``"3.16"``), or a :class:`~pputils.registry.Law` (:func:`pputils.custom_law`).
+        A key of :data:`pputils.LAWS` (``"3.16"``), or a :class:`~pputils.registry.Law` (:func:`~pputils.custom.custom_law`).
     q0 : (x, y, theta)
-        Initial pose in the world frame (m, m, rad), at most :data:`MAX_DISTANCE` from the goal.
+        Initial pose in the world frame (m, m, rad), at most :data:`~pputils.simulation.MAX_DISTANCE` from the goal.
     t_final : float, optional
-        Simulated time (s), at most :data:`MAX_T_FINAL`; default the law's main thesis figure's.
+        Simulated time (s), at most :data:`~pputils.simulation.MAX_T_FINAL`; default the law's main thesis figure's.
     goal : (x_d, y_d, theta_d)
         Goal pose; the law is applied in the goal's frame.
     reference : {"heating", "oscillator"}, optional
         Generator of a chapter-4 law, (4.4) or (4.8)-(4.9); default heating.
     method, rtol, atol : optional
-        ``solve_ivp`` method and tolerances; each left out takes the law's measured choice (:func:`integrator`).
+        ``solve_ivp`` method and tolerances; each left out takes the law's measured choice (:func:`~pputils.simulation.integrator`).
     dt : float
-        Output sampling step (s); t_final/dt is at most :data:`MAX_SAMPLES`.
+        Output sampling step (s); t_final/dt is at most :data:`~pputils.simulation.MAX_SAMPLES`.
     stop_tol : float
-        The run stops at rest at the goal: goal error and |v| + |omega| below ``stop_tol`` (DFL: position and |v|).
+        The run stops at rest at the goal: goal error and ``|v| + |omega|`` below ``stop_tol`` (DFL: position and ``|v|``).
     errors : {"raise", "return"}
-        What a failed run or a bound crossing does: raise (:class:`SimulationError`, :class:`BoundViolation`,
+        What a failed run or a bound crossing does: raise (:class:`~pputils.SimulationError`, :class:`~pputils.BoundViolation`,
         with the trajectory in ``.result``), or return the result with its status.
     on_violation : {"raise", "return"}
         The same for a bound crossing alone.
     max_evals : int
-        Work budget: right-hand-side evaluations (default :data:`MAX_EVALS`).
+        Work budget: right-hand-side evaluations (default :data:`~pputils.simulation.MAX_EVALS`).
     **params
         Law parameters by name (``k1``, ``rho0_r``...; ``pputils.LAWS[key].parameters(q0)`` lists them).
 

@@ -904,9 +904,9 @@ def test_a_point_by_point_custom_law_is_priced_in_the_robot_budget():
     (lambda: simulate("3.16", Q0, method=True, t_final=0.2), "method must be one of"),
     (lambda: simulate(custom_law(lambda t, r, g, d, p: (r * math.cos(g), 2 * g + 0.1),     # TypeError before
                                  bounds=lambda t, p: {"r": (np.zeros(3), np.ones(3))}), (-1.0, -1.0, 0.3)),
-     r"not broadcastable to the input shape \(\)"),
+     r"the bound on r is \(array"),
     (lambda: simulate(custom_law(lambda t, r, g, d, p: (10 ** 400, 0.0)), Q0, t_final=0.2),  # OverflowError before
-     "too large for a float"),
+     "two real numbers"),
 ])
 def test_second_pass_inputs_are_refused_naming_them(call, match):
     with time_limit(10.0), pytest.raises(ValueError, match=match):

@@ -628,7 +628,8 @@ def test_cli_bad_input_exits_2_with_one_line(args, needle):
 
 def test_custom_law_simulates_like_the_registry_law():
     """A student's own function wrapped with custom_law behaves like the registered (3.3)."""
-    from pputils import custom_law, law_3_3
+    from pputils import custom_law
+    from pputils.laws import law_3_3
     mine = custom_law(law_3_3, params={"k1": 1.0, "k2": 3.0, "k3": 2.0}, t_final=12.0)
     a, b = simulate(mine, Q0), simulate("3.3", Q0)
     assert np.allclose(a.x, b.x) and np.allclose(a.theta, b.theta)

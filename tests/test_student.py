@@ -45,7 +45,9 @@ def test_scalar_only_polar_law_matches_the_registry_law():
 
 
 def test_scalar_only_law_built_as_a_law_record_directly():
-    law = pputils.Law("mine", "mine", "polar", scalar_aicardi, lambda t, r, g, d, p: r * r, lambda *a: 0.0,
+    """A Law record of your own takes arrays once its functions are wrapped (custom_law does it for you)."""
+    from pputils.custom import pointwise
+    law = pputils.Law("mine", "mine", "polar", pointwise(scalar_aicardi), lambda t, r, g, d, p: r * r, lambda *a: 0.0,
                       {}, {"none": {"k1": 1.0, "k2": 3.0, "k3": 2.0}}, {"none": 12.0})
     res = simulate(law, Q0)
     assert res.status == "goal" and np.allclose(res.V, res.r ** 2)
@@ -104,14 +106,12 @@ def test_custom_tv_law_with_both_references_and_a_bound():
 
 
 def test_missing_parameter_names_it_and_the_known_ones():
-    law = custom_law(lambda t, r, g, d, p: (p["k1"] * r, p["k9"] * g), params={"k1": 1.0})
     with pytest.raises(ValueError, match=r"parameter 'k9' is not set; the law's parameters are: k1 \(declare"):
-        simulate(law, Q0)
+        custom_law(lambda t, r, g, d, p: (p["k1"] * r, p["k9"] * g), params={"k1": 1.0})  # the call when built
     # a built-in law called by a student's wrapper with too few parameters: same message
     from pputils.laws import law_3_5
-    short = custom_law(lambda t, r, g, d, p: law_3_5(t, r, g, d, p), params={"k1": 0.02, "k2": 20.0, "k3": 2.0})
     with pytest.raises(ValueError, match=r"parameter 'rho0' is not set; the law's parameters are: k1, k2, k3"):
-        simulate(short, Q0)
+        custom_law(lambda t, r, g, d, p: law_3_5(t, r, g, d, p), params={"k1": 0.02, "k2": 20.0, "k3": 2.0})
 
 
 def test_no_keyerror_from_a_builtin_law_with_partial_parameters():
@@ -374,10 +374,10 @@ def test_custom_law_validates_its_declarations(kwargs, expected):
 
 @pytest.mark.parametrize("entry", ENTRIES)
 def test_custom_law_checks_that_raise_a_bug_are_reported(entry):
+    """A bug in the student's checks is the student's own exception, in every simulator."""
     law = custom_law(_pol, params={"k": 1.0}, checks=lambda p: p + 1)
-    with pytest.raises(ValueError, match=r"custom law custom: checks\(p\) raised TypeError: unsupported") as info:
+    with pytest.raises(TypeError, match="unsupported operand"):
         _entry(entry)(law)
-    assert isinstance(info.value.__cause__, TypeError)
     with pytest.raises(ValueError, match="k must be positive"):  # a ValueError of the student's checks passes
         simulate(custom_law(_pol, params={"k": -1.0}, checks=lambda p: _raise_if(p["k"] <= 0, "k must be positive")),
                  Q0)
@@ -388,33 +388,22 @@ def _raise_if(cond, message):
         raise ValueError(message)
 
 
-BAD_OUTPUTS = [
-    (None, r"returned None, it must return \(v, omega\)"),
-    (1.0, r"returned 1.0 \(a float\), it must return \(v, omega\)"),
-    (("a", "b"), r"returned \('a', 'b'\), whose item 0 is a str"),
-    ([1.0, 2.0, 3.0], r"\(a list of length 3\)"),
-    (np.zeros(3), r"ndarray of shape \(3,\)\)"),
-    ({"v": 1.0}, r"\(a dict\)"),
-    ((1 + 1j, 0.0), r"whose item 0 is a complex number"),
-    ((True, False), r"whose item 0 is a boolean"),
-    ((1.0, "x"), r"whose item 1 is a str"),
-]
+BAD_OUTPUTS = [None, 1.0, ("a", "b"), [1.0, 2.0, 3.0], np.zeros(3), {"v": 1.0}, (1 + 1j, 0.0), (True, False),
+               (1.0, "x"), (10 ** 400, 0.0)]
 
 
-@pytest.mark.parametrize("entry", ENTRIES)
-@pytest.mark.parametrize("out, expected", BAD_OUTPUTS, ids=[repr(o)[:20] for o, _ in BAD_OUTPUTS])
-def test_custom_law_refuses_a_bad_output_of_the_control_function(entry, out, expected):
-    law = custom_law(lambda t, r, g, d, p: out)
-    with pytest.raises(ValueError, match=expected) as info:
-        _entry(entry)(law)
-    assert str(info.value).startswith("custom law custom: the control function returned ")
+@pytest.mark.parametrize("out", BAD_OUTPUTS, ids=[repr(o)[:20] for o in BAD_OUTPUTS])
+def test_custom_law_refuses_a_bad_output_of_the_control_function(out):
+    """Checked once, when the law is built: the control function is called at the start."""
+    with pytest.raises(ValueError, match=r"^custom law custom: the control function returned .* at the start "
+                                         r"\(-1, -1, 0\); it must return \(v, omega\): two real numbers") as info:
+        custom_law(lambda t, r, g, d, p: out)
+    assert repr(out)[:10] in str(info.value) or isinstance(out, np.ndarray)
 
 
-@pytest.mark.parametrize("entry", ENTRIES)
-def test_custom_law_complex_arrays_are_refused_not_truncated(entry):
-    law = custom_law(lambda t, r, g, d, p: (r * np.cos(g) + 0j, 2.0 * g))
-    with pytest.raises(ValueError, match="whose item 0 is a complex number"):
-        _entry(entry)(law)
+def test_custom_law_complex_outputs_are_refused_not_truncated():
+    with pytest.raises(ValueError, match="two real numbers"):
+        custom_law(lambda t, r, g, d, p: (r * np.cos(g) + 0j, 2.0 * g))
 
 
 def test_custom_law_good_outputs_still_run():
@@ -439,9 +428,10 @@ def _overflow(t, r, g, d, p):
     return (math.exp(1000.0) if t > 0.5 else -r), -g
 
 
-@pytest.mark.parametrize("fn", [_zero_div, _domain, _overflow])
+@pytest.mark.parametrize("fn", [_zero_div, _overflow])
 def test_custom_law_math_errors_stop_every_simulator_alike(fn):
-    """A math error inside the law is nan there: SimulationError, batch/robot status "failed"."""
+    """An ArithmeticError inside the law is nan there, as numpy would give: SimulationError, batch/robot
+    status "failed". (A math domain error is a ValueError: the student's own, see below.)"""
     from pputils.verification.batch import simulate_batch
     from pputils.beyond.robot import simulate_robot
     law = custom_law(fn)
@@ -461,25 +451,39 @@ def _name_bug(t, r, g, d, p):
     return undefined_name, g  # noqa: F821
 
 
-@pytest.mark.parametrize("entry", ENTRIES)
 @pytest.mark.parametrize("fn, exc", [(_type_bug, TypeError), (_name_bug, NameError)])
-def test_custom_law_a_bug_in_the_control_function_is_reported(entry, fn, exc):
-    law = custom_law(fn)
-    with pytest.raises(ValueError, match=rf"custom law custom: the control function raised {exc.__name__} at "
-                                         r"t = 0.0, r = 1.414.*, gamma = .*, delta = .*") as info:
+def test_custom_law_a_bug_in_the_control_function_is_reported(fn, exc):
+    """A bug at the start is found when the law is built: the student's own exception, with a note of where."""
+    with pytest.raises(exc) as info:
+        custom_law(fn)
+    assert f"raised by {fn.__name__} at t = 0, coordinates (1.41421" in " ".join(info.value.__notes__)
+
+
+def _late_bug(t, r, g, d, p):
+    return (-r if t < 0.3 else None + 1), -g
+
+
+@pytest.mark.parametrize("entry", ENTRIES)
+def test_custom_law_a_bug_during_the_run_propagates_from_every_simulator(entry):
+    law = custom_law(_late_bug)
+    with pytest.raises(TypeError) as info:
         _entry(entry)(law)
-    assert isinstance(info.value.__cause__, exc)
+    assert "raised by _late_bug at t = " in " ".join(info.value.__notes__)
+
+
+def test_custom_law_a_math_domain_error_is_the_students_own():
+    with pytest.raises(ValueError, match="math domain error"):
+        simulate(custom_law(_domain), Q0, t_final=2.0)
 
 
 @pytest.mark.parametrize("bounds, expected", [
     (lambda t, p: {"zz": (0.0, 1.0)}, r"with coordinates among r, gamma, delta; got 'zz'"),
     (lambda t, p: None, r"but it returned None"),
-    (lambda t, p: [1, 2], r"but it returned \[1, 2\] \(a list\)"),
-    (lambda t, p: {"r": 5.0}, r"the bound on r is 5.0, not a pair \(lower, upper\)"),
-    (lambda t, p: 1 / 0, r"bounds\(t, p\) raised ZeroDivisionError at t = 0.0"),
-    (lambda t, p: {"r": ("a", "b")}, r"the lower bound on r is 'a', a str"),
-    (lambda t, p: {"r": (5.0, 0.0)}, r"with lower < upper; at t = 0 the bound on r is \(5.0, 0.0\)"),
-    (lambda t, p: {"r": (0.0, 1j)}, r"the upper bound on r is 1j, a complex number"),
+    (lambda t, p: [1, 2], r"but it returned \[1, 2\]"),
+    (lambda t, p: {"r": 5.0}, r"the bound on r is 5.0"),
+    (lambda t, p: {"r": ("a", "b")}, r"the bound on r is \('a', 'b'\)"),
+    (lambda t, p: {"r": (5.0, 0.0)}, r"lower < upper; at t = 0 the bound on r is \(5.0, 0.0\)"),
+    (lambda t, p: {"r": (0.0, 1j)}, r"the bound on r is \(0.0, 1j\)"),
 ])
 def test_custom_law_validates_its_bounds_when_built(bounds, expected):
     with pytest.raises(ValueError, match=expected) as info:
@@ -494,10 +498,8 @@ def test_custom_law_bounds_coordinates_per_family():
         custom_law(_tv, family="tv", bounds=lambda t, p: {"r": (0.0, 1.0)})
     with pytest.raises(ValueError, match="coordinates among ex, ey, dex, dey, xi; got 'gamma'"):
         custom_law(lambda t, ex, ey, dex, dey, p: (ex, ey), family="dfl", bounds=lambda t, p: {"gamma": (0.0, 1.0)})
-    # bounds that go wrong for other parameters than the defaults: refused at run time, still a ValueError
-    law = custom_law(_pol, params={"k": 1.0}, bounds=lambda t, p: {"r": (0.0, 9.0)} if p["k"] > 0 else None)
-    with pytest.raises(ValueError, match=r"but it returned None"):
-        simulate(law, Q0, k=-1.0)
+    with pytest.raises(ZeroDivisionError):  # bounds that raise when built: the student's own exception
+        custom_law(_pol, bounds=lambda t, p: 1 / 0)
 
 
 def test_a_custom_law_run_does_not_depend_on_the_runs_before_it():

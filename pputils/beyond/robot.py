@@ -631,7 +631,7 @@ class _Sol:
     ``solution()``), over the recorded fixed-step samples (linear interpolation)."""
 
     def __init__(self, t: np.ndarray, Y: np.ndarray):
-        self.t, self._Y = t, Y
+        self.t, self.ts, self._Y = t, t, Y
         self.t_end, self.y_end, self.nfev = float(t[-1]), Y[:, -1].copy(), 0
 
     def solution(self):

@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..registry import get_law
-from ..simulation import SimulationError, simulate
+from ..simulation import SimulationError, prepare, simulate
 
 __all__ = ["Criterion", "cost", "tune", "tuned", "TuningResult", "FACTORS"]
 
@@ -91,7 +91,7 @@ def tune(law: str, reference: str, q0=(-1.0, -1.0, 0.0), criterion: Criterion = 
     -------
     TuningResult
     """
-    defaults = get_law(law).defaults[reference]
+    defaults = prepare(get_law(law), q0, reference=reference).p  # defaults resolved (kd = 0.8 rho0 ...)
     names = names or PARAMS[reference]
     current = {n: float(defaults[n]) for n in names}
     best = cost(law, reference, q0, criterion, **current)

@@ -520,7 +520,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     ValueError
         For ``q0s`` of the wrong shape, or naming the index of the first infeasible pose
         (``q0s[i] = ...: <reason>``), or a bad parameter, or t_final / dt over
-        :data:`MAX_SAMPLES`.
+        ``MAX_SAMPLES``.
     BoundViolation
         With ``on_violation="raise"``, for the earliest bound crossing.
     SimulationError
