@@ -429,7 +429,7 @@ def test_a_large_stiff_batch_ends_in_its_default_budget_within_the_limit(n):
     price) or 2,000 (the price per pose). Both end with the SimulationError of the default budget
     (pputils.verification.batch.MAX_WORK) within the limit, keeping the summaries so far."""
     from pputils.verification.batch import MAX_WORK, BatchResult
-    with time_limit(), pytest.raises(SimulationError, match=r"work budget of max_work = 5000000 pose-steps") as info:
+    with time_limit(), pytest.raises(SimulationError, match=rf"work budget of max_work = {MAX_WORK} pose-steps") as info:
         simulate_batch("4.20", _stiff_poses(n), t_final=0.54, reference="heating", xd0=100.0)
     res = info.value.result
     assert isinstance(res, BatchResult) and res.n_work <= MAX_WORK

@@ -76,11 +76,12 @@ H_MIN = 1e-10
 LOOP_WORK = 250
 #: work budget of one batch in pose-steps, i.e. trial steps summed over the running poses (a pose that
 #: has stopped costs nothing), plus LOOP_WORK for each iteration of the loop. It bounds the run time
-#: whatever the number of poses: ~12 s on 2 quiet cores, ~22 s on 2 cores running two other jobs.
-#: The largest use measured is the Monte Carlo study's chunk of 500 poses of (2.19): 2.7e6 (8,234
-#: iterations over its four sign groups, 8 s on 2 loaded cores); 1,000 poses of it use 3.5e6, the
-#: other bounded laws at most 2.3e6 per 1,000 poses (4.17 with heating).
-MAX_WORK = 5_000_000
+#: whatever the number of poses. Measured on 2026-12-20 on this project's 2-core machine, quiet: one
+#: stiff pose of (4.20) spends 5e6 in 38 s (1.9 ms an iteration), over the 30 s every run must end
+#: within, so the default is 3e6 (~23 s). The largest use measured is the Monte Carlo study's chunk of
+#: 500 poses of (2.19): 2.7e6 (8,234 iterations over its four sign groups); the other bounded laws
+#: use at most 2.3e6 per 1,000 poses (4.17 with heating).
+MAX_WORK = 3_000_000
 #: largest output grid (every grid point of every pose is visited in Python)
 MAX_SAMPLES = 100_000
 #: the price of one pose-step of a custom law that is called once per point (written with
