@@ -701,8 +701,6 @@ def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, 
                "t_final": f"reached t_final = {s.t_final:g} s"}[status]
     with np.errstate(all="ignore"):
         res, t_bad = sample(s1, _Sol(t, Y), out_dt, status, message)
-    if res is None:
-        raise SimulationError(f"law {law.key} on the robot: the first sample is not finite", 0.0)
     n = res.t.size   # the record ends before a sample whose law quantities are not finite
     if t_bad is not None:
         res.message += (f"; from t = {t_bad:.6g} s the law's coordinates or V are not finite (e.g. the "
