@@ -55,7 +55,7 @@ from .. import checks
 from ..families import closed_loop
 from ..kinematics import polar, tracking_error, unicycle, wrap
 from ..registry import get_law
-from ..simulation import Setup, SimulationError, SimulationResult, prepare, sample
+from ..simulation import Setup, SimulationResult, prepare, sample
 from ..verification.batch import POINT_WORK, check_poses, merge
 
 __all__ = ["Robot", "PIONEER_3DX", "IDEAL", "simulate_robot", "simulate_robot_batch", "RobotBatch",
