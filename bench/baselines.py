@@ -14,7 +14,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from pputils.kinematics import from_goal_frame
-from pputils.simulation import FAMILIES, Setup
+from pputils.families import FAMILIES
+from pputils.simulation import Setup
 
 
 def plain_rhs(s: Setup) -> Callable:

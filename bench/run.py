@@ -32,13 +32,11 @@ from pathlib import Path
 
 import numpy as np
 
+import pputils
+from bench import accuracy, baselines  # run as `python -m bench.run` from the project root
+from pputils.simulation import ATOL, ATOL_POS, prepare
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import pputils  # noqa: E402
-from pputils.simulation import ATOL, ATOL_POS, prepare  # noqa: E402
-
-from bench import accuracy, baselines  # noqa: E402
 
 Q0 = (-1.0, -1.0, 0.0)
 TARGETS = {"simulate_ms": 20.0, "widget_ms": 100.0, "batch_10000_s": 10.0, "build_s": 300.0, "test_s": 900.0}

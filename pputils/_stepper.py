@@ -81,20 +81,21 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
          inputs: Callable, max_evals: int) -> Run:
     """Integrate y' = f(t, y) from t = 0 to ``t_final`` as ``solve_ivp`` does, checking every step.
 
-    ``events`` are terminal, direction -1 (``solve_ivp``'s event convention); ``inputs(t, y)`` gives
-    the law's (v, omega) there. A step whose state or inputs are not finite ends the run for the
-    explicit methods, which reject such steps by themselves; LSODA, BDF and Radau may accept one:
-    then the step is dropped and the run goes on from the last finite state with DOP853, which
-    rejects them (``Run.switched`` says so; the result's message repeats it). Over ``max_evals``
-    evaluations the run ends ("budget"), as does, once a twentieth is spent, a pace that would
-    need over 100 budgets ("pace": a stalled, stiff run).
+    ``f`` is all NaN where the closed loop is not finite. ``events``: pairs ``(sign, g)`` of terminal
+    events, direction -1 (``solve_ivp``'s convention): brentq locates the zero of ``g(t, y)``;
+    ``sign``, of the same sign and cheaper, is tested after every step. ``inputs(t, y)`` gives the
+    law's (v, omega). Explicit methods reject a step with a non-finite derivative; LSODA, BDF and
+    Radau may accept one: after a step that met a non-finite value their inputs are checked, and
+    if they are not finite the step is dropped and the run goes on from the last state with DOP853
+    (``Run.switched`` says so; so does the result's message). Over ``max_evals`` evaluations the run ends ("budget"), as does, once a twentieth
+    is spent, a pace that would need over 100 budgets ("pace": a stalled, stiff run).
     """
     work = {"n": 0, "nonfinite": False}
 
     def fun(t, y):
         work["n"] += 1
         out = f(t, y)
-        work["nonfinite"] = work["nonfinite"] or not np.isfinite(out).all()
+        work["nonfinite"] = work["nonfinite"] or out[0] != out[0]  # f is all NaN where not finite
         return out
 
     cls = METHODS.get(method, method) if isinstance(method, str) else method
@@ -102,7 +103,7 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
         raise ValueError(f"method must be one of {', '.join(METHODS)} (or an OdeSolver class), got {method!r}")
     solver = cls(fun, 0.0, y0, t_final, rtol=rtol, atol=atol)
     run = Run(ts=[0.0], interpolants=[], alt_segment=cls in (BDF, LSODA), y_end=y0)
-    g = np.asarray([ev(0.0, y0) for ev in events])
+    g = [sign(0.0, y0) for sign, _ in events]
     y_prev = y0
     while True:
         work["nonfinite"] = False
@@ -118,8 +119,10 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
             run.failure, run.t_fail = "collapse", float(solver.t)
             return run
         t_old, t, y = (solver.t_old, solver.t, solver.y) if stepped else (run.ts[-1], float(solver.t), None)
-        if y is None or not _finite_inputs(inputs, t, y):
-            if cls in _EXPLICIT or run.switched:
+        # explicit methods reject a step whose new derivative is not finite; the others are checked
+        if y is None or (cls not in _EXPLICIT and not (all(map(math.isfinite, y.tolist())) and (
+                not work["nonfinite"] or _finite_inputs(inputs, t, y)))):
+            if cls in _EXPLICIT or run.switched or not _finite_inputs(inputs, t_old, y_prev):
                 run.failure, run.t_fail = "nonfinite", float(t)
                 return run
             run.switched = (f"{cls.__name__} accepted a non-finite step at t = {t:.6g} s; "
@@ -130,10 +133,10 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
         run.n_steps += 1
         sol = solver.dense_output()
         run.interpolants.append(sol)
-        g_new = np.asarray([ev(t, y) for ev in events])
-        active = np.nonzero((g >= 0) & (g_new <= 0))[0]  # direction -1 crossings (find_active_events)
-        if active.size:
-            roots = np.asarray([brentq(lambda tt, ev=events[i]: ev(tt, sol(tt)), t_old, t,
+        g_new = [sign(t, y) for sign, _ in events]
+        active = [i for i, (a, b) in enumerate(zip(g, g_new)) if a >= 0 and b <= 0]  # direction -1 crossings
+        if active:
+            roots = np.asarray([brentq(lambda tt, ev=events[i][1]: ev(tt, sol(tt)), t_old, t,
                                        xtol=4 * _EPS, rtol=4 * _EPS) for i in active])
             first = int(np.argsort(roots)[0])  # every event is terminal: the earliest stops the run
             run.event, t = int(active[first]), float(roots[first])
@@ -155,12 +158,8 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
             return run
 
 
-def _finite_inputs(inputs: Callable, t: float, y: np.ndarray) -> bool:
-    values = y.tolist()
-    if not all(map(math.isfinite, values)):
-        return False
+def _finite_inputs(inputs: Callable, t: float, y: np.ndarray) -> bool:  # at a finite state
     try:
-        v, w = inputs(t, y)[:2]
+        return all(map(math.isfinite, map(float, inputs(t, y)[:2])))
     except ArithmeticError:
         return False
-    return math.isfinite(float(v)) and math.isfinite(float(w))

@@ -52,28 +52,40 @@ def initial_coordinates(q0, goal) -> dict:
             "xi0": float(-math.cos(thg) * xg - math.sin(thg) * yg)}
 
 
+def _polar_coords(s, t, y, scalar: bool) -> dict:
+    return dict(zip(("r", "gamma", "delta"), polar(y[0], y[1], y[2])))
+
+
 def _polar(s, t, y, scalar: bool):
-    r, g, d = polar(y[0], y[1], y[2])
-    v, w = s.law.control(t, r, g, d, s.p)
-    return v, w, [], {"r": r, "gamma": g, "delta": d}
+    c = _polar_coords(s, t, y, scalar)
+    v, w = s.law.control(t, c["r"], c["gamma"], c["delta"], s.p)
+    return v, w, [], c
+
+
+def _tv_coords(s, t, y, scalar: bool) -> dict:
+    aux = [y[3 + i] for i in range(refs.n_states(s.reference))]
+    e1, e2, e3 = tracking_error(y[0], y[1], y[2], aux[0])
+    return {"e1": e1, "e2": e2, "e3": e3, "xd": aux[0], "vd": refs.velocity(s.reference, t, aux, e2, s.p)}
 
 
 def _tv(s, t, y, scalar: bool):
-    p = s.p
+    c = _tv_coords(s, t, y, scalar)
+    u1, u2 = s.law.control(t, c["e1"], c["e2"], c["e3"], c["vd"], s.p)
+    v = c["vd"] * (math.cos(c["e3"]) if scalar else np.cos(c["e3"])) - u1
     aux = [y[3 + i] for i in range(refs.n_states(s.reference))]
-    e1, e2, e3 = tracking_error(y[0], y[1], y[2], aux[0])
-    vd = refs.velocity(s.reference, t, aux, e2, p)
-    u1, u2 = s.law.control(t, e1, e2, e3, vd, p)
-    v = vd * (math.cos(e3) if scalar else np.cos(e3)) - u1
-    return v, -u2, refs.state_rates(s.reference, aux, vd, p), {"e1": e1, "e2": e2, "e3": e3, "xd": aux[0], "vd": vd}
+    return v, -u2, refs.state_rates(s.reference, aux, c["vd"], s.p), c
+
+
+def _dfl_coords(s, t, y, scalar: bool) -> dict:
+    c, sn = (math.cos(y[2]), math.sin(y[2])) if scalar else (np.cos(y[2]), np.sin(y[2]))
+    return {"ex": y[0], "ey": y[1], "dex": y[3] * c, "dey": y[3] * sn, "xi": y[3]}
 
 
 def _dfl(s, t, y, scalar: bool):
-    xg, yg, thg, xi = y[0], y[1], y[2], y[3]
-    c, sn = (math.cos(thg), math.sin(thg)) if scalar else (np.cos(thg), np.sin(thg))
-    dex, dey = xi * c, xi * sn
-    u1, u2 = s.law.control(t, xg, yg, dex, dey, s.p)
-    return xi, (u2 * c - u1 * sn) / xi, [u1 * c + u2 * sn], {"ex": xg, "ey": yg, "dex": dex, "dey": dey, "xi": xi}
+    k, xi = _dfl_coords(s, t, y, scalar), y[3]
+    c, sn = (math.cos(y[2]), math.sin(y[2])) if scalar else (np.cos(y[2]), np.sin(y[2]))
+    u1, u2 = s.law.control(t, k["ex"], k["ey"], k["dex"], k["dey"], s.p)
+    return xi, (u2 * c - u1 * sn) / xi, [u1 * c + u2 * sn], k
 
 
 def _polar_start(p: dict, c0: dict, given: Mapping) -> None:
@@ -102,7 +114,8 @@ class Family:
     coordinates V and the claimed V' take after t; ``aux_states(reference)``/``aux0(p, reference)``
     the family's own integrated states; ``events`` its named stop events (:data:`EVENTS`);
     ``branch_params`` per-pose parameters that pick a Python branch (a batch groups poses by them);
-    ``evaluate(s, t, y, scalar) -> (v, omega, aux_rates, coordinates)``; ``start(p, c0, given)``
+    ``evaluate(s, t, y, scalar) -> (v, omega, aux_rates, coordinates)`` and ``coords(s, t, y, scalar)``
+    the coordinates alone (no law evaluated: the bound events); ``start(p, c0, given)``
     checks the start and completes ``p`` (one home for r(0) != 0 and xi(0) != 0).
     """
 
@@ -115,6 +128,7 @@ class Family:
     aux_states: Callable[[str | None], tuple[str, ...]]
     aux0: Callable[[dict, str | None], list]
     evaluate: Callable
+    coords: Callable
     events: tuple[str, ...] = ()
     branch_params: tuple[str, ...] = ()
     start: Callable = lambda p, c0, given: None
@@ -125,13 +139,13 @@ _DFL = ("ex", "ey", "dex", "dey")
 #: every law family, keyed by ``Law.family``
 FAMILIES: Mapping[str, Family] = MappingProxyType({
     "polar": Family("polar", _POLAR, ("t", *_POLAR, "p"), "(v, omega)", _POLAR, _POLAR,
-                    lambda ref: (), lambda p, ref: [], _polar, events=("singular",), start=_polar_start),
+                    lambda ref: (), lambda p, ref: [], _polar, _polar_coords, events=("singular",), start=_polar_start),
     "tv": Family("tv", ("e1", "e2", "e3", "xd", "vd"), ("t", "e1", "e2", "e3", "vd", "p"),
                  "(u1, u2)", ("e1", "e2", "e3"),
                  ("e1", "e2", "e3", "vd"), lambda ref: ("xd",) if ref == "heating" else ("xd", "vdx"),
-                 lambda p, ref: refs.initial_state(ref, p), _tv),
+                 lambda p, ref: refs.initial_state(ref, p), _tv, _tv_coords),
     "dfl": Family("dfl", (*_DFL, "xi"), ("t", *_DFL, "p"), "(u1, u2) = (x'', y'') (section 2.3)", _DFL, _DFL,
-                  lambda ref: ("xi",), lambda p, ref: [p["xi0"]], _dfl, branch_params=("sx", "sy"),
+                  lambda ref: ("xi",), lambda p, ref: [p["xi0"]], _dfl, _dfl_coords, branch_params=("sx", "sy"),
                   start=_dfl_start),
 })
 

@@ -42,7 +42,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
-
 from . import checks
 from .families import FAMILIES, initial_coordinates
 

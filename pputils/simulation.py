@@ -171,15 +171,15 @@ def _check_feasible(s: Setup) -> None:
 def rhs(s: Setup) -> Callable:
     """f(t, y) of the closed loop for one state, all NaN where it is not finite (the integrator then
     rejects the step); an ArithmeticError of plain-float math counts as not finite."""
+    evaluate, nan = FAMILIES[s.law.family].evaluate, np.full(s.y0.shape, np.nan)
     def f(t, y):
-        if not np.isfinite(y).all():
-            return np.full(y.shape, np.nan)
+        y = y.tolist()  # one state on Python floats: the scalar paths of the core
         try:
-            v, w, aux_rates, _ = closed_loop(s, t, y)
-            out = np.array([*unicycle(float(y[2]), v, w), *aux_rates], dtype=float)
+            v, w, aux_rates, _ = evaluate(s, float(t), y, True)
+            out = [*unicycle(y[2], v, w), *aux_rates]
         except ArithmeticError:  # where numpy would give inf or nan
-            return np.full(y.shape, np.nan)
-        return out if np.isfinite(out).all() else np.full(y.shape, np.nan)
+            return nan.copy()
+        return np.array(out, dtype=float) if all(map(math.isfinite, [*y, *out])) else nan.copy()
     return f
 
 
@@ -397,10 +397,7 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     f = rhs(s)
     if not np.all(np.isfinite(f(0.0, s.y0.copy()))):
         raise SimulationError(f"law {s.law.key} gives a non-finite input at t = 0 from q0 = {s.q0}", 0.0)
-    at = _inputs_and_margins(s)
-    names = ["goal", *FAMILIES[s.law.family].events, *("bound:" + b for b in at(0.0, s.y0)[2])]
-    events = [lambda t, y: _settled(s, y, *at(t, y)[:2], stop_tol), *(EVENTS[n] for n in names[1:] if n in EVENTS),
-              *(lambda t, y, b=n[6:]: at(t, y)[2][b] for n in names if n.startswith("bound:"))]
+    at, names, events = _events(s, stop_tol)
     atol_vec = np.full(s.y0.shape, float(atol))
     atol_vec[:2] = min(ATOL_POS, atol)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # non-finite values are checked
@@ -421,27 +418,36 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     raise SimulationError(res.message, t_event, res)
 
 
-def _inputs_and_margins(s: Setup) -> Callable:
-    """``at(t, y) -> (v, omega, margins)``, computed once for all the event functions of a step."""
-    cache: dict = {}
+def _events(s: Setup, stop_tol: float) -> tuple[Callable, list, list]:
+    """``at(t, y) -> (v, omega, margins)`` (cached: once for all the events of a step), the names of
+    the stop events and their (sign, function) pairs for :func:`~pputils._stepper.step`."""
+    cache, coords_of = {}, FAMILIES[s.law.family].coords
+
+    def margins(t, y, c=None) -> dict:  # from the coordinates alone: no law evaluated
+        if cache.get("mkey") != (key := (t, y.tobytes())):
+            c = c if c is not None else coords_of(s, float(t), y.tolist(), True)
+            cache["mkey"], cache["mval"] = key, {name: min(float(c[name]) - float(lo), float(hi) - float(c[name]))
+                                                 for name, (lo, hi) in (s.law.bounds(t, s.p).items()
+                                                                        if s.law.bounds is not None else ())}
+        return cache["mval"]
 
     def at(t, y) -> tuple:
-        key = (t, y.tobytes())
-        if cache.get("key") != key:
-            v, w, _, coords = closed_loop(s, t, y)
-            margins = {}
-            for name, (lo, hi) in (s.law.bounds(t, s.p).items() if s.law.bounds is not None else ()):
-                c = float(coords[name])
-                margins[name] = min(c - float(lo), float(hi) - c)
-            cache["key"], cache["val"] = key, (v, w, margins)
+        if cache.get("key") != (key := (t, y.tobytes())):
+            v, w, _, c = closed_loop(s, t, y)
+            cache["key"], cache["val"] = key, (v, w, margins(t, y, c))
         return cache["val"]
-    return at
 
+    err = lambda y: goal_error(float(y[0]), float(y[1]), float(y[2]), s.law.regulates_heading) - stop_tol  # noqa: E731
 
-def _settled(s: Setup, y, v, w, tol: float) -> float:
-    """Negative when the robot is at the goal within ``tol`` and at rest (DFL: speed only)."""
-    err = goal_error(float(y[0]), float(y[1]), float(y[2]), s.law.regulates_heading)
-    return max(err, abs(v) + abs(w) if s.law.regulates_heading else abs(v)) - tol
+    def goal(t, y):  # < 0 at the goal within stop_tol and at rest (DFL: speed only)
+        v, w = at(t, y)[:2]
+        return max(err(y), (abs(v) + abs(w) if s.law.regulates_heading else abs(v)) - stop_tol)
+    names = ["goal", *FAMILIES[s.law.family].events, *("bound:" + b for b in margins(0.0, s.y0))]
+    # the goal's sign test skips the law while the pose is farther than stop_tol
+    events = [(lambda t, y: e if (e := err(y)) > 0 else goal(t, y), goal),
+              *((EVENTS[n], EVENTS[n]) for n in names[1:] if n in EVENTS),
+              *((m, m) for n in names if n.startswith("bound:") for m in [lambda t, y, b=n[6:]: margins(t, y)[b]])]
+    return at, names, events
 
 
 def _finish(s: Setup, run: Run, names: list, at: Callable, dt: float, facts: dict):

@@ -227,7 +227,7 @@ def _goal_error(s: Setup, y: np.ndarray) -> np.ndarray:
 
 
 def _settled(s: Setup, y, v, w, err, stop_tol: float) -> np.ndarray:
-    """Vectorized :func:`pputils.simulation._settled` < 0."""
+    """Vectorized goal event of :func:`pputils.simulation._goal_event` < 0."""
     if s.law.regulates_heading:
         return np.maximum(err, np.abs(v) + np.abs(w)) < stop_tol
     return np.maximum(err, np.abs(v)) < stop_tol
