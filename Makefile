@@ -57,9 +57,12 @@ bench: venv
 notebooks: venv
 	cd $(ROOT) && $(BIN)/python scripts/execute_notebooks.py $(NB)
 
-# JupyterLab on the book's notebooks, with pputils importable and the widgets live.
+# JupyterLab on the book's notebooks, with pputils importable, the widgets live and the MyST
+# rendered (jupyterlab-myst); no news prompt, the notebook's kernel started without asking
+# (scripts/lab-overrides.json). `make lab NB=ch3_polar` opens that chapter.
 lab: venv
-	cd $(ROOT)/book && $(BIN)/jupyter lab --ServerApp.root_dir=$(ROOT)/book $(if $(filter 0,$(shell id -u)),--allow-root) $(LAB_ARGS)
+	install -D -m 644 $(ROOT)/scripts/lab-overrides.json $(VENV)/share/jupyter/lab/settings/overrides.json
+	cd $(ROOT)/book && $(BIN)/jupyter lab --ServerApp.root_dir=$(ROOT)/book $(if $(filter 0,$(shell id -u)),--allow-root) $(LAB_ARGS) $(if $(NB),$(basename $(notdir $(NB))).ipynb)
 
 # Re-run the settings searches of the claims ledger (about 40 s): writes book/data/settings_search.json.
 claims-data: venv

@@ -49,6 +49,7 @@ sphinx:
     - sphinx.ext.napoleon   # numpy-style docstrings
     - pputils.interactive.explorer   # sets PPUTILS_STATIC=1: explore() renders kernel-free explorers, no widgets
     - pputils.launch                 # no launch buttons unless repository.url is set
+    - pputils.claims.inline          # {eval}`claims.glued.NAME`: the glued number, on the site as in JupyterLab
   config:
     # API page: numpy docstrings; types are documented in the Parameters sections, not the
     # signatures (no intersphinx offline, so numpy.ndarray in a signature could not resolve)

@@ -33,5 +33,6 @@ parts:
   - file: book/appendix_montecarlo
   - file: book/errata
   - file: book/appendix_benchmarks
+  - file: book/own_law
   - file: book/api
   - file: book/bibliography

@@ -157,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--t-final", type=number, metavar="SECONDS",
                      help="simulated time (default: the law's, from its thesis figure)")
     sim.add_argument("--csv", metavar="FILE", help="write t,x,y,theta,v,omega and the law's coordinates")
-    fig = sub.add_parser("figures", help="write every figure of the book as PNG")
+    fig = sub.add_parser("figures", help="write every figure of the thesis chapters (Figs 2.1-5.6, with their extras) as PNG; the figures of chapters 7-8 are drawn by their notebooks from the sweep data")
     fig.add_argument("--out", required=True, metavar="DIR", help="folder for the PNG files (created if missing)")
     fig.add_argument("--only", nargs="*", metavar="FIG", help="figure numbers, e.g. 3.10 4.1")
     _add_discovery(sub)

@@ -259,3 +259,34 @@ def test_round_off_is_printed_the_same_on_every_machine():
         assert _fmt(v) == "< 1e-12" and _num(v, ".2g") == "< 1e-12"
     assert _fmt(-3e-16) == "> -1e-12" and _num(-3e-16, ".3g") == "> -1e-12"
     assert _fmt(2e-12) == "2e-12" and _num(-0.0237, ".3g") == "-0.0237"
+
+
+def test_glue_keeps_each_text_for_jupyterlab():
+    claims.glue(demo_value=(1.23456, ".2f"), demo_text="three")
+    assert claims.glued.demo_value == "1.23" and repr(claims.glued.demo_value) == "1.23"   # shown bare by {eval}
+    assert repr(claims.glued.demo_text) == "three"
+
+
+def test_every_number_of_the_prose_is_glued_in_its_notebook():
+    """``{eval}`claims.glued.NAME` `` in a notebook's markdown: NAME is glued by that notebook
+    (its saved outputs, which nbval checks and the book build pastes)."""
+    import json
+    import re
+    from pathlib import Path
+
+    from pputils.claims import inline
+
+    book = Path(__file__).resolve().parents[1] / "book"
+    missing, seen = [], 0
+    for path in sorted(book.glob("*.ipynb")):
+        cells = json.loads(path.read_text())["cells"]
+        glued = {o["metadata"]["scrapbook"]["name"] for c in cells if c["cell_type"] == "code"
+                 for o in c.get("outputs", []) if "scrapbook" in o.get("metadata", {})}
+        for c in cells:
+            if c["cell_type"] == "markdown":
+                for expr in re.findall(r"\{eval\}`([^`]*)`", "".join(c["source"])):
+                    seen += 1
+                    m = inline.EXPRESSION.fullmatch(expr)
+                    if m is None or m.group(1) not in glued:
+                        missing.append(f"{path.name}: {expr}")
+    assert seen > 200 and not missing, (seen, missing)

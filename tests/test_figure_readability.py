@@ -36,7 +36,7 @@ def test_figure_is_readable(number):
 
 
 def test_check_catches_a_legend_on_the_data_and_a_missing_unit():
-    fig, axes = plotting.new_figure(1, 1, width=6.0)
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
     ax = axes[0, 0]
     t = np.linspace(0, 1, 200)
     ax.plot(t, np.ones_like(t), label="flat")
@@ -49,7 +49,7 @@ def test_check_catches_a_legend_on_the_data_and_a_missing_unit():
 
 
 def test_check_catches_tiny_type():
-    fig, axes = plotting.new_figure(1, 1, width=10.0)
+    fig, axes = plotting.new_figure(1, 1, width=10.0, squeeze=False)
     axes[0, 0].plot([0, 1], [0, 1])
     axes[0, 0].set_ylabel("y [m]")
     fig.text(0.5, 0.0, "tiny", fontsize=5)
@@ -57,7 +57,7 @@ def test_check_catches_tiny_type():
 
 
 def test_place_legends_moves_a_legend_off_the_data():
-    fig, axes = plotting.new_figure(1, 1, width=6.0)
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
     ax = axes[0, 0]
     t = np.linspace(0, 1, 200)
     for k in range(6):   # curves everywhere: no free spot inside
@@ -70,7 +70,7 @@ def test_place_legends_moves_a_legend_off_the_data():
 
 
 def test_one_spike_is_clipped_and_annotated():
-    fig, axes = plotting.new_figure(1, 1, width=6.0)
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
     ax = axes[0, 0]
     t = np.linspace(0, 10, 1001)
     w = np.sin(t)
@@ -80,6 +80,6 @@ def test_one_spike_is_clipped_and_annotated():
     assert len(clipped) == 1 and clipped[0][2] == 40.0
     assert ax.get_ylim()[1] < 3.0
     assert any("peak 40" in t.get_text() for t in ax.texts)
-    ax2 = plotting.new_figure(1, 1)[1][0, 0]
+    ax2 = plotting.new_figure(1, 1, squeeze=False)[1][0, 0]
     ax2.plot(t, np.sin(t))
     assert plotting.robust_ylim(ax2) == []      # no spike: the full range stays

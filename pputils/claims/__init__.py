@@ -7,6 +7,7 @@ version for nbval and terminals); ``claims.show()`` lists all of them.
 from __future__ import annotations
 
 import html
+import types
 from collections import Counter
 
 import numpy as np
@@ -16,7 +17,7 @@ from .ledger import (CLAIMS, FAILS, HOLDS, QUALIFIED, VERDICTS, Claim, Verdict, 
                      evaluate_all, ttg, turtle_path_gap, turtle_ttg)
 
 __all__ = ["measures", "CLAIMS", "Claim", "Verdict", "evaluate", "evaluate_all", "claims_of", "show", "ClaimsTable",
-           "HOLDS", "FAILS", "QUALIFIED", "VERDICTS", "counts", "fmt", "glue", "coord_settling", "ttg", "turtle_path_gap", "turtle_ttg"]
+           "HOLDS", "FAILS", "QUALIFIED", "VERDICTS", "counts", "fmt", "glue", "glued", "coord_settling", "ttg", "turtle_path_gap", "turtle_ttg"]
 
 _LABEL = {HOLDS: "holds", QUALIFIED: "holds with a qualification", FAILS: "fails"}
 _STYLE = {HOLDS: "color:#1a7f37", QUALIFIED: "color:#9a6700", FAILS: "color:#cf222e"}
@@ -118,12 +119,25 @@ def fmt(value, spec: str = ".3g") -> str:
     return format(float(value), spec)
 
 
+class Glued(str):
+    """A glued number's text; shown bare (no quotes) wherever the kernel displays it."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+#: every text glued in this kernel by :func:`glue`, by name: the prose writes
+#: ``{eval}`claims.glued.NAME` ``, which JupyterLab (jupyterlab-myst) evaluates in the kernel and
+#: the book build reads from the notebook's glue outputs (:mod:`pputils.claims.inline`)
+glued = types.SimpleNamespace()
+
+
 def glue(**values) -> None:
     """Glue numbers for the prose of a notebook (myst-nb ``glue``), formatted first.
 
     Each value is a number (formatted with ``.3g``), a ``(number, spec)`` pair or a string.
-    Outside a book build (no myst-nb installed) it does nothing. Returns None, so a cell
-    ending with it shows no output.
+    The text is also kept as ``glued.NAME`` (:data:`glued`). Without myst-nb (e.g. on Colab)
+    only that. Returns None, so a cell ending with it shows no output.
     """
     try:
         from myst_nb import glue as _glue
@@ -134,5 +148,6 @@ def glue(**values) -> None:
         if isinstance(val, tuple):
             val, spec = val
         text = fmt(val, spec)
+        setattr(glued, name, Glued(text))
         if _glue is not None:
             _glue(name, text, display=False)

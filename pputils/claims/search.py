@@ -27,7 +27,9 @@ from ..figures import measures as m
 __all__ = ["Search", "SEARCHES", "run_point", "run_search", "run_all", "load", "DATA", "summary_rows", "table"]
 
 #: where the precomputed results live (relative to the repository root)
-DATA = os.path.join("book", "data", "settings_search.json")
+#: the book's copy, found from the package (``book/`` beside ``pputils/`` in the project), never from the cwd
+DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "book", "data",
+                    "settings_search.json")
 
 _XD0 = (-3.0, -2.5, -2.0, -1.5, -1.0, -0.5, 0.0, 0.5)
 _VD0 = (-1.0, -0.5, 0.0, 0.5, 1.0)
@@ -107,14 +109,13 @@ def run_all() -> dict:
 
 
 def load(path: str | None = None) -> dict:
-    """The precomputed results (``book/data/settings_search.json``), found from the working directory
-    or its parent (a notebook runs in ``book/``)."""
-    candidates = [path] if path else [DATA, os.path.join("..", DATA), os.path.join("data", "settings_search.json")]
-    for c in candidates:
-        if c and os.path.exists(c):
-            with open(c) as f:
-                return json.load(f)
-    raise FileNotFoundError(f"no precomputed settings search at {candidates}: run python -m pputils.claims.search")
+    """The precomputed results: ``path``, by default :data:`DATA` (``book/data/settings_search.json``
+    of the project, wherever the caller runs)."""
+    path = path or DATA
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"no precomputed settings search at {path}: run python -m pputils.claims.search")
+    with open(path) as f:
+        return json.load(f)
 
 
 def _best(rows: list[dict]) -> dict | None:

@@ -81,9 +81,18 @@ def display_scale(fig) -> float:
     return min(width_in * NOTEBOOK_DPI, DISPLAY_PX) / width_in / 72.0
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 9.0, height: float = 3.0, **kw):
-    """A figure with a grid of axes, sized for the book (width in inches, height per row)."""
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height * nrows), squeeze=False,
+def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 9.0, height: float = 3.0, squeeze: bool = True,
+               **kw):
+    """A figure and its axes, sized for the book: ``width`` in inches, ``height`` per row.
+
+    As ``plt.subplots``: ``new_figure(1, 3)`` gives a 1-D array of three axes (``axs[0]``),
+    ``new_figure(2, 2)`` a 2-D one, ``new_figure()`` one ``Axes``; ``squeeze=False`` always a 2-D array.
+
+    >>> fig, axs = new_figure(1, 3)
+    >>> axs.shape
+    (3,)
+    """
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height * nrows), squeeze=squeeze,
                              layout="constrained", **kw)
     return fig, axes
 
@@ -329,7 +338,7 @@ def plot_path(ax, res: SimulationResult, *, title: str | None = None, n_poses: i
     """The path in the plane with a few poses drawn along it, the start and the goal.
 
     Equal aspect with the axes box fitted to the data (no empty margins inside the axes).
-    ``zoom`` (default: when :func:`oscillates_near_goal`) adds an inset around the goal.
+    ``zoom`` (default: when the run oscillates near the goal) adds an inset around the goal.
     Several runs may be drawn on one axes; limits cover all of them.
     """
     path, = ax.plot(res.x, res.y, style, color=color, label=label)
@@ -673,7 +682,7 @@ def _legend_outside(ax, leg):
 def summary(*results: SimulationResult, labels: list[str] | None = None, tol: float = 0.01) -> str:
     """The small table printed under each simulated figure.
 
-    Columns: time to the goal (pose error < ``tol``), peak |v| and |omega|, and the
+    Columns: time to the goal (pose error < ``tol``), peak ``|v|`` and ``|omega|``, and the
     smallest margin to each bound. Numbers are rounded so that the text is stable.
     """
     rows = []
@@ -888,6 +897,20 @@ def freeze_layout(fig, dpi: float = NOTEBOOK_DPI) -> None:
         ax._autotitlepos = False                # keep the title where it is
         ax.xaxis._autolabelpos = False          # and the axis labels
         ax.yaxis._autolabelpos = False
+
+
+def detach(fig) -> "plt.Figure":
+    """Take ``fig`` out of pyplot and give it its own Agg canvas; returns it.
+
+    A live explorer keeps its figure across cells. Left in pyplot, the inline backend would
+    show it under the widget when the cell ends and then close it, and closing a figure
+    (matplotlib >= 3.10) resets its canvas to a ``FigureCanvasBase`` that cannot render.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    plt.close(fig)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def render_live(fig) -> bytes:

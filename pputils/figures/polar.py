@@ -72,7 +72,7 @@ def _states_inputs_path(res: SimulationResult, what: str, rerun=None) -> "plt.Fi
     ``rerun(**values)`` returns the run for new values: the figure can then be updated in
     place (``fig.pputils_update``), which the live explorers use.
     """
-    fig, axes = new_figure(1, 3, width=10.0, height=3.4)
+    fig, axes = new_figure(1, 3, width=10.0, height=3.4, squeeze=False)
     a, b, c = axes[0]
     panel(plot_coords(a, res), "a", f"coordinates, {what}")
     panel(plot_inputs(b, res), "b", "inputs")
@@ -128,7 +128,7 @@ def fig_2_2(t: float = 1.0, rho0: float = 10.0, rho_inf: float = 0.1, l: float =
     E = float(pf.E_limit(rh, M))
     e = np.linspace(-M * rh, rh, int(n))[1:-1]
     ratio = pf.eps_over_e(e, rh, M)
-    fig, axes = new_figure(1, 1, width=6.0, height=3.6)
+    fig, axes = new_figure(1, 1, width=6.0, height=3.6, squeeze=False)
     ax = axes[0, 0]
     ax.plot(e, ratio, color="C0", label=r"$\varepsilon/e = T_b(e/\rho)/e$")
     ax.plot([0.0], [E], "o", color="C3", zorder=5, label=rf"$E = (1+M)/(\rho M) = {E:.3g}$")
@@ -158,7 +158,7 @@ def fig_2_3(q0=Q0, **params) -> "plt.Figure":
     ``x0``, ``y0``, ``theta0``, ``t_final``.
     """
     res = run_2_3(q0, **params)
-    fig, axes = new_figure(1, 3, width=10.0, height=3.4)
+    fig, axes = new_figure(1, 3, width=10.0, height=3.4, squeeze=False)
     a, b, c = axes[0]
     a.plot(res.t, res.x, color="C0", label=r"$x$")
     a.plot(res.t, res.y, color="C1", label=r"$y$")
@@ -207,7 +207,7 @@ def fig_3_3(q0=Q0, **params) -> "plt.Figure":
     Keywords: k1, k2, k3, rho0, rho_inf, l, M, ``x0``, ``y0``, ``theta0``, ``t_final``.
     """
     res = run_3_3(q0, **params)
-    fig, axes = new_figure(2, 2, width=9.5, height=3.1)
+    fig, axes = new_figure(2, 2, width=9.5, height=3.1, squeeze=False)
     (a, b), (c, d) = axes
     panel(plot_coords(a, res), "a", "polar coordinates")
     panel(plot_coords(b, res, ["v"], title=""), "b", "driving velocity $v$")
@@ -220,7 +220,7 @@ def fig_3_3(q0=Q0, **params) -> "plt.Figure":
 def fig_3_4(q0=Q0, **params) -> "plt.Figure":
     """Figure 3.4: r of Fig. 3.3 inside its performance bounds (-M rho, rho). Keywords as :func:`fig_3_3`."""
     res = run_3_3(q0, **params)
-    fig, axes = new_figure(1, 1, width=6.5, height=3.4)
+    fig, axes = new_figure(1, 1, width=6.5, height=3.4, squeeze=False)
     plot_bound(axes[0, 0], res, "r", title=r"$r$ inside $(-M\rho(t), \rho(t))$")
     return provenance(fig, res)
 
@@ -246,7 +246,7 @@ def fig_3_5(q0=Q0, **params) -> "plt.Figure":
     Keywords: k1, k2, k3 (both laws), rho0, rho_inf, l, M (law 3.5), ``x0``, ``y0``, ``theta0``.
     """
     orig, pp = run_3_5(q0, **params)
-    fig, axes = new_figure(2, 2, width=9.5, height=3.2)
+    fig, axes = new_figure(2, 2, width=9.5, height=3.2, squeeze=False)
     (a, b), (c, d) = axes
     panel(plot_coords(a, orig), "a", "coordinates, original law (3.3)")
     panel(plot_coords(b, pp), "b", "coordinates, PP on $r$ (3.5)")
@@ -274,7 +274,7 @@ def fig_3_6(q0=Q0, **params) -> "plt.Figure":
 def fig_3_7(q0=Q0, **params) -> "plt.Figure":
     """Figure 3.7: gamma of Fig. 3.6 never leaves (-pi/2, pi/2). Keywords as :func:`fig_3_6`."""
     res = run_3_6(q0, **params)
-    fig, axes = new_figure(1, 1, width=6.5, height=3.4)
+    fig, axes = new_figure(1, 1, width=6.5, height=3.4, squeeze=False)
     plot_bound(axes[0, 0], res, "gamma", title=r"$\gamma$ inside $(-\pi/2, \pi/2)$")
     return provenance(fig, res)
 
@@ -302,7 +302,7 @@ def fig_3_8(q0=Q0, corrected: bool = True, **params) -> "plt.Figure":
 def fig_3_9(q0=Q0, corrected: bool = True, **params) -> "plt.Figure":
     """Figure 3.9 (a-b): (a) -ln cos(gamma/rho) over time, (b) gamma inside +-(pi/2) rho(t). Keywords as 3.8."""
     res = run_3_8(q0, corrected, **params)
-    fig, axes = new_figure(1, 2, width=10.0, height=3.3)
+    fig, axes = new_figure(1, 2, width=10.0, height=3.3, squeeze=False)
     a, b = axes[0]
     panel(plot_barrier(a, res, "gamma"), "a", r"barrier $-\ln\cos\hat\gamma$")
     panel(plot_bound(b, res, "gamma", title=""), "b", r"$\gamma$ inside $\pm\frac{\pi}{2}\rho(t)$")
@@ -330,7 +330,7 @@ def fig_3_10(q0=Q0, corrected: bool = False, **params) -> "plt.Figure":
 def fig_3_11(q0=Q0, corrected: bool = False, **params) -> "plt.Figure":
     """Figure 3.11 (a-c): (a) -ln cos(gamma/rho_g), (b) gamma and (c) r inside their bounds. Keywords as 3.10."""
     res = run_3_10(q0, corrected, **params)
-    fig, axes = new_figure(1, 3, width=10.0, height=3.4)
+    fig, axes = new_figure(1, 3, width=10.0, height=3.4, squeeze=False)
     a, b, c = axes[0]
     panel(plot_barrier(a, res, "gamma"), "a", r"barrier $-\ln\cos\hat\gamma$")
     panel(plot_bound(b, res, "gamma", title=""), "b", r"$\gamma$ inside $\pm\frac{\pi}{2}\rho_\gamma(t)$")
@@ -396,7 +396,7 @@ def fig_3_12(q0=Q0, shape=SHAPE_3_12, **params) -> "plt.Figure":
     ratio (k1, k2, k3) of the original law's gains (see :func:`equal_rate_gains_3_3`).
     """
     orig, pp = run_3_12(q0, shape, **params)
-    fig, axes = new_figure(1, 2, width=10.0, height=3.4)
+    fig, axes = new_figure(1, 2, width=10.0, height=3.4, squeeze=False)
     a, b = axes[0]
     k = orig.params
     panel(plot_inputs(a, orig), "a", f"original law (3.3), k = ({k['k1']:.3g}, {k['k2']:.3g}, {k['k3']:.3g})")
@@ -416,7 +416,7 @@ def _vdot_gap(res: SimulationResult) -> np.ndarray:
 
 
 def _compare(printed: SimulationResult, corrected: SimulationResult, claim: str) -> "plt.Figure":
-    fig, axes = new_figure(1, 3, width=10.0, height=3.4)
+    fig, axes = new_figure(1, 3, width=10.0, height=3.4, squeeze=False)
     a, b, c = axes[0]
     labels = [f"{printed.law} as printed", f"{corrected.law} corrected"]
     panel(plot_lyapunov(a, printed, corrected, labels=labels), "a", "Lyapunov function $V$")

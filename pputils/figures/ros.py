@@ -101,7 +101,7 @@ def turtle_figure(laws: list[str], rate: float = 62.5, t_final: float | None = N
                   x0: float | None = None, y0: float | None = None, theta0: float | None = None, *,
                   q0=ts.CENTER, **params) -> plt.Figure:
     """(a) path in the window and (b) x, y, theta over time; a second law is drawn dashed."""
-    fig, axes = plotting.new_figure(1, 2, width=10.0, height=4.4)
+    fig, axes = plotting.new_figure(1, 2, width=10.0, height=4.4, squeeze=False)
     logs = []
     for i, law in enumerate(laws):
         log = turtle_run(law, rate, t_final, x0, y0, theta0, q0=q0, **params)
@@ -271,7 +271,7 @@ def rate_table(rows: list[dict]) -> str:
 
 def rate_figure(rows: list[dict]) -> plt.Figure:
     """Smallest bound margin against the controller rate (crosses: a bound broke)."""
-    fig, axes = plotting.new_figure(1, 2, width=10.0, height=3.6)
+    fig, axes = plotting.new_figure(1, 2, width=10.0, height=3.6, squeeze=False)
     for i, law in enumerate(dict.fromkeys(r["law"] for r in rows)):
         mine = sorted((r for r in rows if r["law"] == law), key=lambda r: r["rate"])
         rates = np.array([r["rate"] for r in mine])

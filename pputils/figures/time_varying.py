@@ -73,7 +73,7 @@ def _cached(law: str, reference: str, q0: tuple, t_final, items: tuple, to_cross
 
 def compact_figure(results: list[SimulationResult]) -> plt.Figure:
     """Three panels (errors, inputs, path) of a behaviour figure: the quick view of the explorers."""
-    fig, axes = plotting.new_figure(1, 3, width=10.0, height=3.3)
+    fig, axes = plotting.new_figure(1, 3, width=10.0, height=3.3, squeeze=False)
     for i, res in enumerate(results):
         st = ("-", "--")[i % 2]
         plotting.plot_coords(axes[0, 0], res, ["e1", "e2", "e3"], title="errors", style=st)
@@ -154,7 +154,7 @@ def _dedupe_legend(ax) -> None:
 def paths_figure(heating: SimulationResult | list, oscillator: SimulationResult | list,
                  labels: list[str] | None = None) -> plt.Figure:
     """Two path panels: (a) with the heating function, (b) with the oscillator."""
-    fig, axes = plotting.new_figure(1, 2, width=10.0, height=4.2)
+    fig, axes = plotting.new_figure(1, 2, width=10.0, height=4.2, squeeze=False)
     all_res = []
     for ax, runs, name in zip(axes[0], (heating, oscillator), ("(a) heating function (4.4)",
                                                                "(b) damped oscillator (4.8)-(4.9)")):
@@ -297,7 +297,7 @@ def fig_4_14(**kw) -> plt.Figure:
 def fig_4_16(**kw) -> plt.Figure:
     """Fig 4.16: e3 inside +-(pi/2) rho(t) for (4.23) with the oscillator, caption (a) and text (b) gains."""
     runs = [run_4_23("oscillator", s, **kw) for s in SETTINGS]
-    fig, axes = plotting.new_figure(1, 2, width=10.0, height=3.6)
+    fig, axes = plotting.new_figure(1, 2, width=10.0, height=3.6, squeeze=False)
     for ax, res, s in zip(axes[0], runs, SETTINGS):
         plotting.plot_bound(ax, res, "e3", title=f"({'ab'[SETTINGS.index(s)]}) {s} gains")
         ax.set_xlim(0, min(10.0, float(res.t[-1])))
@@ -323,7 +323,7 @@ def fig_4_15(t_show: float = 15.0, rho_bar: float | None = None, l: float | None
     """
     from .tuning import tuned
     bounds = {"4.17": {}, "4.20": {"rho_bar": rho_bar}, "4.23": {"l": l}}
-    fig, axes = plotting.new_figure(2, 2, width=10.0, height=3.3)
+    fig, axes = plotting.new_figure(2, 2, width=10.0, height=3.3, squeeze=False)
     runs = []
     for row, ref in enumerate(("heating", "oscillator")):
         for j, law in enumerate(BOUNDED):

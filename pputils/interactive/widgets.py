@@ -15,7 +15,9 @@ kernel-free explorer with precomputed frames instead, and no widget at all.
 from __future__ import annotations
 
 import dataclasses
+import html
 import inspect
+import traceback
 from typing import Any, Callable
 
 import ipywidgets as W
@@ -24,7 +26,7 @@ from IPython import get_ipython
 from IPython.display import display
 
 from . import explorer
-from ..figures.plotting import freeze_layout, render_live, show_crossings
+from ..figures.plotting import detach, freeze_layout, render_live, show_crossings
 from ..simulation import SimulationError
 
 __all__ = ["Slider", "explore", "ExploreBox"]
@@ -109,6 +111,17 @@ class StaticView(_ShownOnce):
 
 
 # --------------------------------------------------------------------------- explore
+
+def _message(exc: Exception) -> str:
+    """The explorer's error line: the message of a value the figure refuses; for any other
+    exception (a bug, not the values) also its traceback."""
+    text = html.escape(f"{type(exc).__name__}: {exc}")
+    out = f"<span style='color:#b00020'>&#9888; {text}</span>"
+    if not isinstance(exc, (ValueError, SimulationError)):
+        tb = html.escape("".join(traceback.format_exception(exc)))
+        out += f"<details><summary>traceback (an error in the code, not in these values)</summary><pre>{tb}</pre></details>"
+    return out
+
 
 def _default(name: str, figure: Callable, controls: dict, widgets: dict | None) -> Any:
     if widgets is not None and name in widgets:
@@ -224,23 +237,19 @@ def explore(figure: Callable[..., "plt.Figure"], fixed: dict | None = None, stat
                 if fig is not None and hasattr(fig, "pputils_update"):
                     fig.pputils_update(**values, **fixed)     # same figure, new data: no new layout
                 else:
-                    fig = figure(**values, **fixed)
+                    fig = detach(figure(**values, **fixed))
                     if hasattr(fig, "pputils_update"):
                         freeze_layout(fig, LIVE_DPI)
                         state["fig"] = fig
-        except (ValueError, SimulationError) as exc:
-            if state["fig"] is not None:                   # may be half updated: rebuilt next time
-                plt.close(state["fig"])
-                state["fig"] = None
+            png = render_live(fig)
+        except Exception as exc:                           # every error is shown here, none swallowed
+            state["fig"] = None                            # may be half updated: rebuilt next time
             image.layout.display = "none"                  # no stale figure beside the message
-            error.value = f"<span style='color:#b00020'>&#9888; {type(exc).__name__}: {exc}</span>"
+            error.value = _message(exc)
             return
         error.value = ""
-        image.value = render_live(fig)
+        image.value = png
         image.layout.display = None
-        if state["fig"] is not fig:
-            plt.close(fig)
-
     for w in widgets.values():
         w.observe(redraw, names="value")
     box = ExploreBox([W.HBox(list(widgets.values()), layout=W.Layout(flex_flow="row wrap")), error, image])

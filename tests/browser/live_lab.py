@@ -6,10 +6,18 @@ Run by ``scripts/browser.sh`` (so by ``make test``) with the network off, like t
 
 What it does, as a student would after ``make lab``: start JupyterLab (token, no browser,
 127.0.0.1, a copy of ``book/ch3_polar.ipynb`` in a temporary folder so the checkout is never
-written), open the notebook in Debian's chromium, run the cells up to the explorer of
-Fig 3.3 (law (3.5)), move its ``k2`` slider and see the figure change, then set ``k3 = 0.5``,
-which (3.6) forbids, and see the error message. Cost: ~30-60 s (kernel start, the cells above
-the explorer, two redraws).
+written), open the notebook in Debian's chromium and
+
+* save it unchanged: the same bytes (``git status`` stays clean after a session);
+* run the cells up to the explorer of Fig 3.3 (law (3.5)), move its ``k2`` slider and see the
+  figure change, then set ``k3 = 0.5``, which (3.6) forbids, and see the error message;
+* *Run All*: no rendered markdown cell shows raw MyST (jupyterlab-myst renders it), every
+  computed number of the prose is evaluated, the exercises' solutions are collapsed.
+
+Only chapter 3 (the largest: 11 explorers, 79 quoted numbers): *Run All* on every chapter
+would add about 15 min on a 2-core machine. Cost here: ~2-8 min (kernel start, the chapter's
+cells, redraws), depending on the machine's load. Every explorer of every chapter is moved in
+a real kernel by ``tests/test_widgets.py`` instead.
 """
 from __future__ import annotations
 
@@ -90,7 +98,7 @@ def lab(tmp_path_factory):
                 log.flush()
                 pytest.fail(f"JupyterLab did not start:\n{(work / 'lab.log').read_text()[-3000:]}")
             time.sleep(0.5)
-        yield url, token
+        yield url, token, book
     finally:
         proc.terminate()
         try:
@@ -116,8 +124,24 @@ def _is_figure(src: str) -> bool:
     return src.startswith(("data:image/png", "blob:"))
 
 
+def test_open_and_save_changes_no_byte(lab, browser):
+    """Opening the chapter (its kernel starts) and saving it unchanged rewrites the same bytes:
+    ``git status`` stays clean after a JupyterLab session."""
+    url, token, book = lab
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.goto(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}", wait_until="domcontentloaded")
+    page.wait_for_function("(() => { const k = window.jupyterapp && jupyterapp.shell.currentWidget &&"
+                           " jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
+                           " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
+    page.evaluate("async () => { await jupyterapp.commands.execute('docmanager:save'); }")
+    page.wait_for_timeout(2000)
+    saved = (book / NOTEBOOK.name).read_bytes()
+    page.close()
+    assert saved == NOTEBOOK.read_bytes(), "JupyterLab rewrote the notebook on save"
+
+
 def test_live_explorer_in_jupyterlab(lab, browser):
-    url, token = lab
+    url, token, _ = lab
     index = _explorer_index()
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     foreign: list[str] = []
@@ -174,4 +198,49 @@ def test_live_explorer_in_jupyterlab(lab, browser):
     assert cell.locator("[data-mime-type='application/vnd.jupyter.error']").count() == 0, "a traceback is shown"
     cell.screenshot(path=str(shots / "live_lab_error.png"))
     assert not foreign, f"requests left 127.0.0.1: {foreign[:5]}"
+    page.close()
+
+
+#: MyST that must never show as text in a rendered markdown cell
+RAW_MYST = ("{glue", "{eval}", ":::{", "```{", ":label:", ":class:", "{numref}", "{cite}", "{ref}")
+
+
+def test_run_all_reads_as_on_the_site(lab, browser):
+    """Run All on the chapter: the markdown is rendered MyST (jupyterlab-myst), every computed
+    number of the prose (``{eval}`claims.glued.NAME` ``) shows its value, the solutions of the
+    exercises are collapsed."""
+    url, token, _ = lab
+    cells = json.loads(NOTEBOOK.read_text())["cells"]
+    names = sorted({m for c in cells if c["cell_type"] == "markdown"
+                    for m in re.findall(r"\{eval\}`claims\.glued\.(\w+)`", "".join(c["source"]))})
+    assert names, "the chapter quotes no computed number"
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.goto(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}", wait_until="domcontentloaded")
+    page.wait_for_function("(() => { const k = window.jupyterapp && jupyterapp.shell.currentWidget &&"
+                           " jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
+                           " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
+    page.evaluate("async () => { await jupyterapp.commands.execute('notebook:run-all-cells'); }")
+    page.wait_for_function("(() => { const p = jupyterapp.shell.currentWidget;"
+                           " return p.sessionContext.session.kernel.status === 'idle' &&"
+                           " !document.querySelector('.jp-InputPrompt')?.textContent.includes('*') &&"
+                           " [...document.querySelectorAll('.jp-InputPrompt')].every(e => !e.textContent.includes('*')); })()",
+                           timeout=4 * RUN_TIMEOUT_MS)
+    page.wait_for_timeout(3000)   # the last markdown cells' expressions come back from the kernel
+    rendered = page.locator(".jp-MarkdownCell .jp-RenderedMarkdown, .jp-MarkdownCell .myst")
+    texts = rendered.all_inner_texts()
+    assert texts, "no rendered markdown cell"
+    raw = [(t[:80], token_) for t in texts for token_ in RAW_MYST if token_ in t]
+    assert not raw, f"raw MyST in rendered markdown: {raw[:5]}"
+    unknown = page.get_by_text("Unknown Directive", exact=False)
+    assert unknown.count() == 0, "a directive jupyterlab-myst does not know"
+    unevaluated = [t for t in texts if "claims.glued." in t]
+    assert not unevaluated, f"numbers not evaluated: {[t[:120] for t in unevaluated[:3]]}"
+    errors = page.locator(".jp-Notebook [data-mime-type='application/vnd.jupyter.error']")
+    assert errors.count() == 0, errors.first.inner_text()[:500]
+    # solutions collapsed: their text is in the page but not visible until opened
+    solution = page.get_by_text("The surprise is the time to the goal", exact=False).first
+    assert solution.count() == 1 and not solution.is_visible(), "a solution is in plain view"
+    shots = Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots"))
+    shots.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(shots / "live_lab_run_all.png"))
     page.close()
