@@ -174,13 +174,15 @@ def poses(key: str, ref, n: int, seed: int = 0) -> np.ndarray:
 
 
 def bench_batch(laws, sizes=(1, 100, 10_000), t_final: float = 20.0) -> list[dict]:
-    from pputils.verification.batch import simulate_batch
+    from pputils.verification.batch import MAX_WORK, simulate_batch
     rows = []
     for key, ref in laws:
         for n in sizes:
             q = poses(key, ref, n)
             t0, c0 = time.perf_counter(), time.process_time()
-            b = simulate_batch(key, q, t_final=t_final, reference=ref)
+            # the default budget (MAX_WORK) refuses the 10,000-pose batch, split in chunks by its users;
+            # the benchmark measures one batch of that size: its budget scales with the poses
+            b = simulate_batch(key, q, t_final=t_final, reference=ref, max_work=max(MAX_WORK, 2_000 * n))
             sec, cpu = time.perf_counter() - t0, time.process_time() - c0
             statuses = {str(k): int(v) for k, v in zip(*np.unique(b.status, return_counts=True))}
             rows.append({"law": key, "reference": ref, "n": n, "t_final": t_final, "s": sec, "cpu_s": cpu,

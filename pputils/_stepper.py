@@ -77,13 +77,13 @@ class Run:
 
 
 
-def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol, events: list,
-         inputs: Callable, max_evals: int) -> Run:
+def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol, signs: Callable,
+         events: list, inputs: Callable, max_evals: int) -> Run:
     """Integrate y' = f(t, y) from t = 0 to ``t_final`` as ``solve_ivp`` does, checking every step.
 
-    ``f`` is all NaN where the closed loop is not finite. ``events``: pairs ``(sign, g)`` of terminal
-    events, direction -1 (``solve_ivp``'s convention): brentq locates the zero of ``g(t, y)``;
-    ``sign``, of the same sign and cheaper, is tested after every step. ``inputs(t, y)`` gives the
+    ``f`` is all NaN where the closed loop is not finite. ``events``: terminal events ``g(t, y)``,
+    direction -1 (``solve_ivp``'s convention), whose zero brentq locates; ``signs(t, y)``, a list
+    of the same signs and cheaper, is tested after every step. ``inputs(t, y)`` gives the
     law's (v, omega). Explicit methods reject a step with a non-finite derivative; LSODA, BDF and
     Radau may accept one: after a step that met a non-finite value their inputs are checked, and
     if they are not finite the step is dropped and the run goes on from the last state with DOP853
@@ -103,7 +103,7 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
         raise ValueError(f"method must be one of {', '.join(METHODS)} (or an OdeSolver class), got {method!r}")
     solver = cls(fun, 0.0, y0, t_final, rtol=rtol, atol=atol)
     run = Run(ts=[0.0], interpolants=[], alt_segment=cls in (BDF, LSODA), y_end=y0)
-    g = [sign(0.0, y0) for sign, _ in events]
+    g = signs(0.0, y0)
     y_prev = y0
     while True:
         work["nonfinite"] = False
@@ -133,10 +133,10 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
         run.n_steps += 1
         sol = solver.dense_output()
         run.interpolants.append(sol)
-        g_new = [sign(t, y) for sign, _ in events]
+        g_new = signs(t, y)
         active = [i for i, (a, b) in enumerate(zip(g, g_new)) if a >= 0 and b <= 0]  # direction -1 crossings
         if active:
-            roots = np.asarray([brentq(lambda tt, ev=events[i][1]: ev(tt, sol(tt)), t_old, t,
+            roots = np.asarray([brentq(lambda tt, ev=events[i]: ev(tt, sol(tt)), t_old, t,
                                        xtol=4 * _EPS, rtol=4 * _EPS) for i in active])
             first = int(np.argsort(roots)[0])  # every event is terminal: the earliest stops the run
             run.event, t = int(active[first]), float(roots[first])

@@ -397,11 +397,11 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     f = rhs(s)
     if not np.all(np.isfinite(f(0.0, s.y0.copy()))):
         raise SimulationError(f"law {s.law.key} gives a non-finite input at t = 0 from q0 = {s.q0}", 0.0)
-    at, names, events = _events(s, stop_tol)
+    at, names, signs, events = _events(s, stop_tol)
     atol_vec = np.full(s.y0.shape, float(atol))
     atol_vec[:2] = min(ATOL_POS, atol)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # non-finite values are checked
-        run = step(f, s.y0, s.t_final, method, rtol, atol_vec, events, at, max_evals)
+        run = step(f, s.y0, s.t_final, method, rtol, atol_vec, signs, events, at, max_evals)
     facts = {"law": s.law.key, "t_final": s.t_final, "stop_tol": stop_tol, "r_min": R_MIN, "max_evals": max_evals,
              "n_steps": run.n_steps, "n_eval": run.n_eval, "t_fail": run.t_fail, "t": run.t_end,
              "eq": (" " + s.law.equations["bound"]) if "bound" in s.law.equations else ""}
@@ -418,18 +418,16 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     raise SimulationError(res.message, t_event, res)
 
 
-def _events(s: Setup, stop_tol: float) -> tuple[Callable, list, list]:
-    """``at(t, y) -> (v, omega, margins)`` (cached: once for all the events of a step), the names of
-    the stop events and their (sign, function) pairs for :func:`~pputils._stepper.step`."""
-    cache, coords_of = {}, FAMILIES[s.law.family].coords
+def _events(s: Setup, stop_tol: float) -> tuple[Callable, list, Callable, list]:
+    """``at(t, y) -> (v, omega, margins)`` (cached: once for all the events of a step); the names
+    of the stop events, ``signs(t, y)`` (of the same sign as each event, the law evaluated only
+    near the goal) and the event functions, for :func:`~pputils._stepper.step`."""
+    cache, coords_of, heading = {}, FAMILIES[s.law.family].coords, s.law.regulates_heading
 
     def margins(t, y, c=None) -> dict:  # from the coordinates alone: no law evaluated
-        if cache.get("mkey") != (key := (t, y.tobytes())):
-            c = c if c is not None else coords_of(s, float(t), y.tolist(), True)
-            cache["mkey"], cache["mval"] = key, {name: min(float(c[name]) - float(lo), float(hi) - float(c[name]))
-                                                 for name, (lo, hi) in (s.law.bounds(t, s.p).items()
-                                                                        if s.law.bounds is not None else ())}
-        return cache["mval"]
+        c = c if c is not None else coords_of(s, float(t), y.tolist(), True)
+        return {name: min(float(c[name]) - float(lo), float(hi) - float(c[name]))
+                for name, (lo, hi) in (s.law.bounds(t, s.p).items() if s.law.bounds is not None else ())}
 
     def at(t, y) -> tuple:
         if cache.get("key") != (key := (t, y.tobytes())):
@@ -437,17 +435,20 @@ def _events(s: Setup, stop_tol: float) -> tuple[Callable, list, list]:
             cache["key"], cache["val"] = key, (v, w, margins(t, y, c))
         return cache["val"]
 
-    err = lambda y: goal_error(float(y[0]), float(y[1]), float(y[2]), s.law.regulates_heading) - stop_tol  # noqa: E731
-
     def goal(t, y):  # < 0 at the goal within stop_tol and at rest (DFL: speed only)
         v, w = at(t, y)[:2]
-        return max(err(y), (abs(v) + abs(w) if s.law.regulates_heading else abs(v)) - stop_tol)
-    names = ["goal", *FAMILIES[s.law.family].events, *("bound:" + b for b in margins(0.0, s.y0))]
-    # the goal's sign test skips the law while the pose is farther than stop_tol
-    events = [(lambda t, y: e if (e := err(y)) > 0 else goal(t, y), goal),
-              *((EVENTS[n], EVENTS[n]) for n in names[1:] if n in EVENTS),
-              *((m, m) for n in names if n.startswith("bound:") for m in [lambda t, y, b=n[6:]: margins(t, y)[b]])]
-    return at, names, events
+        err = goal_error(float(y[0]), float(y[1]), float(y[2]), heading) - stop_tol
+        return max(err, (abs(v) + abs(w) if heading else abs(v)) - stop_tol)
+    own = [EVENTS[n] for n in FAMILIES[s.law.family].events]
+    bounded = list(margins(0.0, s.y0))
+
+    def signs(t, y) -> list:
+        q = y.tolist()
+        err = goal_error(q[0], q[1], q[2], heading) - stop_tol
+        m = margins(t, y) if bounded else {}
+        return [err if err > 0 else goal(t, y), *(ev(t, q) for ev in own), *(m[b] for b in bounded)]
+    events = [goal, *own, *(lambda t, y, b=b: at(t, y)[2][b] for b in bounded)]
+    return at, ["goal", *FAMILIES[s.law.family].events, *("bound:" + b for b in bounded)], signs, events
 
 
 def _finish(s: Setup, run: Run, names: list, at: Callable, dt: float, facts: dict):

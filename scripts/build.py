@@ -1,0 +1,48 @@
+"""``jupyter-book build`` with the notebooks executed two at a time, the slowest first.
+
+Usage (what ``make book`` and ``make test`` run; the arguments are those of ``jupyter-book build``)::
+
+    python scripts/build.py . --all -W -n --keep-going
+
+The book build executes every notebook (``execute_notebooks: force``) while Sphinx reads it,
+and reads one page after the other: the second core of a 2-core machine idles through every
+cell that is not an explorer's frame rendering. jupyter-book 1's command line has no
+``--jobs`` option, though its ``build_sphinx`` accepts one, and Sphinx's parallel reader
+groups the pages in alphabetical chunks (chapters 2 to 6 in one chunk). This script passes
+``jobs`` and gives the reader one page per task, the slowest pages (:data:`SLOWEST`) first, so
+two kernels run at once. Every extension the book uses declares itself parallel-safe; the
+cross-notebook glue is resolved after all pages are read. ``PP_BUILD_JOBS=1`` builds serially.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import jupyter_book.sphinx
+import sphinx.builders
+from jupyter_book.cli.main import main
+
+#: pages in decreasing execution time (measured in a book build on 2 cores); the others follow
+SLOWEST = ["book/ch4_time_varying", "book/ch3_polar", "book/ch2_preliminaries", "book/ch5_ros",
+           "book/appendix_verification", "book/appendix_claims", "book/appendix_montecarlo",
+           "book/beyond_limits", "book/beyond_ros_tv", "book/own_law", "book/api"]
+
+
+def one_page_per_task(docnames, nproc, maxbatch=10) -> list[list[str]]:
+    """Sphinx's ``make_chunks`` replaced: one page per task, the slowest first."""
+    rank = {name: i for i, name in enumerate(SLOWEST)}
+    return [[name] for name in sorted(docnames, key=lambda name: rank.get(name, len(SLOWEST)))]
+
+
+def with_jobs(build_sphinx, jobs: int):
+    def build(*args, **kwargs):
+        return build_sphinx(*args, **{**kwargs, "jobs": jobs})
+    return build
+
+
+if __name__ == "__main__":
+    jobs = int(os.environ.get("PP_BUILD_JOBS") or min(2, os.cpu_count() or 1))
+    if jobs > 1:
+        sphinx.builders.make_chunks = one_page_per_task
+        jupyter_book.sphinx.build_sphinx = with_jobs(jupyter_book.sphinx.build_sphinx, jobs)
+    main(["build", *sys.argv[1:]])
