@@ -24,9 +24,10 @@ $(VENV)/.stamp: $(ROOT)/requirements.txt $(ROOT)/pyproject.toml
 assets:
 	bash $(ROOT)/scripts/vendor-assets.sh
 
-# The HTML book in _build/html; any Sphinx warning fails the build.
+# The HTML book in _build/html; any Sphinx warning fails the build. scripts/build.py is
+# `jupyter-book build` reading (executing) two notebooks at a time, the slowest first.
 book: venv assets
-	cd $(ROOT) && $(BIN)/jupyter-book build . --all -W -n --keep-going
+	cd $(ROOT) && $(BIN)/python scripts/build.py . --all -W -n --keep-going
 
 # The whole book as one PDF, _build/pdf/book.pdf (copied to _build/html/pp-unicycle.pdf, which
 # the front page links): the single-page HTML printed by chromium (scripts/pdf.py). After

@@ -27,6 +27,11 @@ repository:
   branch: main
   path_to_book: ""
 
+# the PDF is printed from the single-page HTML (scripts/pdf.py), not built with LaTeX: without
+# jupyter-book's LaTeX extension (which does not declare itself parallel-safe) the book builds on 2 processes
+latex:
+  use_jupyterbook_latex: false
+
 html:
   favicon: book/favicon.svg   # without one, browsers request /favicon.ico (a 404 in the browser suite)
   use_repository_button: false

@@ -10,8 +10,10 @@ cell that is not an explorer's frame rendering. jupyter-book 1's command line ha
 ``--jobs`` option, though its ``build_sphinx`` accepts one, and Sphinx's parallel reader
 groups the pages in alphabetical chunks (chapters 2 to 6 in one chunk). This script passes
 ``jobs`` and gives the reader one page per task, the slowest pages (:data:`SLOWEST`) first, so
-two kernels run at once. Every extension the book uses declares itself parallel-safe; the
-cross-notebook glue is resolved after all pages are read. ``PP_BUILD_JOBS=1`` builds serially.
+two kernels run at once. The book's extensions declare themselves parallel-safe, except
+jupyter-book's ``sphinx_multitoc_numbering``, which numbers the sections once every page is read
+(in the main process: :data:`UNDECLARED_SAFE`); the cross-notebook glue is resolved after
+all pages are read too. ``PP_BUILD_JOBS=1`` builds serially.
 """
 from __future__ import annotations
 
@@ -21,6 +23,10 @@ import sys
 import jupyter_book.sphinx
 import sphinx.builders
 from jupyter_book.cli.main import main
+from sphinx.application import Sphinx
+
+#: extensions that do not declare whether they are parallel-safe, and are when reading
+UNDECLARED_SAFE = ("sphinx_multitoc_numbering",)
 
 #: pages in decreasing execution time (measured in a book build on 2 cores); the others follow
 SLOWEST = ["book/ch4_time_varying", "book/ch3_polar", "book/ch2_preliminaries", "book/ch5_ros",
@@ -34,6 +40,16 @@ def one_page_per_task(docnames, nproc, maxbatch=10) -> list[list[str]]:
     return [[name] for name in sorted(docnames, key=lambda name: rank.get(name, len(SLOWEST)))]
 
 
+def declare_safe(is_parallel_allowed):
+    def allowed(self, typ: str) -> bool:
+        for name in UNDECLARED_SAFE:
+            ext = self.extensions.get(name)
+            if typ == "read" and ext is not None and ext.parallel_read_safe is None:
+                ext.parallel_read_safe = True
+        return is_parallel_allowed(self, typ)
+    return allowed
+
+
 def with_jobs(build_sphinx, jobs: int):
     def build(*args, **kwargs):
         return build_sphinx(*args, **{**kwargs, "jobs": jobs})
@@ -44,5 +60,6 @@ if __name__ == "__main__":
     jobs = int(os.environ.get("PP_BUILD_JOBS") or min(2, os.cpu_count() or 1))
     if jobs > 1:
         sphinx.builders.make_chunks = one_page_per_task
+        Sphinx.is_parallel_allowed = declare_safe(Sphinx.is_parallel_allowed)
         jupyter_book.sphinx.build_sphinx = with_jobs(jupyter_book.sphinx.build_sphinx, jobs)
     main(["build", *sys.argv[1:]])

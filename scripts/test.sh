@@ -32,7 +32,8 @@ stage() {  # stage NAME COMMAND...: run, time, record; the first failure ends th
 # unit tests and doctests, on 2 processes (pytest-xdist)
 stage "unit tests and doctests" "$bin/pytest" -q -n 2 tests
 [ "${1:-}" = fast ] && exit 0
-stage "book build (warnings are errors; executes every notebook)" "$bin/jupyter-book" build . --all -W -n --keep-going
+stage "book build (warnings are errors; executes every notebook, two at a time)" \
+  "$bin/python" scripts/build.py . --all -W -n --keep-going
 stage "saved notebook outputs vs the build's run (nbval comparison)" \
   "$bin/pytest" -q --nbval-saved-run _build/jupyter_execute book
 stage "the book as one PDF (make pdf)" make --no-print-directory pdf
