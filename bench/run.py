@@ -34,7 +34,7 @@ import numpy as np
 
 import pputils
 from bench import accuracy, baselines  # run as `python -m bench.run` from the project root
-from pputils.simulation import ATOL, ATOL_POS, prepare
+from pputils.simulation import ATOL, ATOL_POS, SimulationError, prepare
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -182,11 +182,14 @@ def bench_batch(laws, sizes=(1, 100, 10_000), t_final: float = 20.0) -> list[dic
             t0, c0 = time.perf_counter(), time.process_time()
             # the default budget (MAX_WORK) refuses the 10,000-pose batch, split in chunks by its users;
             # the benchmark measures one batch of that size: its budget scales with the poses
-            b = simulate_batch(key, q, t_final=t_final, reference=ref, max_work=max(MAX_WORK, 2_000 * n))
+            try:
+                b, note = simulate_batch(key, q, t_final=t_final, reference=ref, max_work=max(MAX_WORK, 2_000 * n)), ""
+            except SimulationError as exc:  # a stiff pose stalls the batch: time and statuses of what ran
+                b, note = exc.result, str(exc)[:160]
             sec, cpu = time.perf_counter() - t0, time.process_time() - c0
             statuses = {str(k): int(v) for k, v in zip(*np.unique(b.status, return_counts=True))}
             rows.append({"law": key, "reference": ref, "n": n, "t_final": t_final, "s": sec, "cpu_s": cpu,
-                         "per_trajectory_ms": 1e3 * sec / n, "status": statuses})
+                         "per_trajectory_ms": 1e3 * sec / n, "status": statuses, "note": note})
             print(f"  batch {key:6s} {str(ref):10s} N={n:6d} {sec:8.3f} s", flush=True)
     return rows
 
@@ -237,11 +240,13 @@ def markdown(report: dict) -> str:
                   + (f"; old path {_f(w['old_ms'])} ms (CPU {_f(w.get('old_cpu_ms'))} ms), "
                      f"new figure + draw only {_f(w['old_draw_ms'])} ms." if "old_ms" in w else ".")]
     if report.get("batch"):
-        lines += ["", "| batch law | poses | 20 s each, total (s) | CPU (s) | per trajectory (ms) |",
-                  "|---|---|---|---|---|"]
+        lines += ["", "| batch law | poses | 20 s each, total (s) | CPU (s) | per trajectory (ms) | statuses |",
+                  "|---|---|---|---|---|---|"]
         for r in report["batch"]:
+            status = ", ".join(f"{k} {v}" for k, v in r["status"].items())
             lines.append(f"| {r['law']} {r['reference'] or ''} | {r['n']} | {_f(r['s'], '.3f')} "
-                         f"| {_f(r.get('cpu_s'), '.3f')} | {_f(r['per_trajectory_ms'], '.2f')} |")
+                         f"| {_f(r.get('cpu_s'), '.3f')} | {_f(r['per_trajectory_ms'], '.2f')} | {status} |")
+        lines += [f"\n{r['law']}, {r['n']} poses: {r['note']}" for r in report["batch"] if r.get("note")]
     b = report.get("build")
     if b:
         for name, label in (("book", "clean `make book`"), ("nbval", "nbval of the book")):
