@@ -87,8 +87,8 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
     law's (v, omega). Explicit methods reject a step with a non-finite derivative; LSODA, BDF and
     Radau may accept one: after a step that met a non-finite value their inputs are checked, and
     if they are not finite the step is dropped and the run goes on from the last state with DOP853
-    (``Run.switched`` says so; so does the result's message). Over ``max_evals`` evaluations the run ends ("budget"), as does, once a twentieth
-    is spent, a pace that would need over 100 budgets ("pace": a stalled, stiff run).
+    (``Run.switched`` says so; so does the result's message). Over ``max_evals`` evaluations the
+    run ends ("budget"), as does, once a twentieth is spent, a pace needing over 100 budgets ("pace").
     """
     work = {"n": 0, "nonfinite": False}
 

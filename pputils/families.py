@@ -76,14 +76,14 @@ def _tv(s, t, y, scalar: bool):
     return v, -u2, refs.state_rates(s.reference, aux, c["vd"], s.p), c
 
 
-def _dfl_coords(s, t, y, scalar: bool) -> dict:
+def _dfl_coords(s, t, y, scalar: bool, trig: bool = False):
     c, sn = (math.cos(y[2]), math.sin(y[2])) if scalar else (np.cos(y[2]), np.sin(y[2]))
-    return {"ex": y[0], "ey": y[1], "dex": y[3] * c, "dey": y[3] * sn, "xi": y[3]}
+    k = {"ex": y[0], "ey": y[1], "dex": y[3] * c, "dey": y[3] * sn, "xi": y[3]}
+    return (k, c, sn) if trig else k
 
 
 def _dfl(s, t, y, scalar: bool):
-    k, xi = _dfl_coords(s, t, y, scalar), y[3]
-    c, sn = (math.cos(y[2]), math.sin(y[2])) if scalar else (np.cos(y[2]), np.sin(y[2]))
+    (k, c, sn), xi = _dfl_coords(s, t, y, scalar, trig=True), y[3]
     u1, u2 = s.law.control(t, k["ex"], k["ey"], k["dex"], k["dey"], s.p)
     return xi, (u2 * c - u1 * sn) / xi, [u1 * c + u2 * sn], k
 

@@ -445,7 +445,7 @@ def _events(s: Setup, stop_tol: float) -> tuple[Callable, list, Callable, list]:
     def signs(t, y) -> list:
         q = y.tolist()
         err = goal_error(q[0], q[1], q[2], heading) - stop_tol
-        m = margins(t, y) if bounded else {}
+        m = margins(t, y, coords_of(s, float(t), q, True)) if bounded else {}  # one tolist
         return [err if err > 0 else goal(t, y), *(ev(t, q) for ev in own), *(m[b] for b in bounded)]
     events = [goal, *own, *(lambda t, y, b=b: at(t, y)[2][b] for b in bounded)]
     return at, ["goal", *FAMILIES[s.law.family].events, *("bound:" + b for b in bounded)], signs, events
