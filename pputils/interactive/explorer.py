@@ -82,13 +82,13 @@ def render_png(fig: "plt.Figure", dpi: int = DPI, colors: int = COLORS) -> bytes
     from PIL import Image  # a dependency of matplotlib
 
     buf = io.BytesIO()
-    # one layout pass, reused: the tight box of the laid-out figure, then no re-layout while rendering
-    # (bbox_inches="tight" would draw the figure twice and constrained layout would run again)
-    if fig.stale or fig.canvas.get_renderer() is None:
+    # one layout pass, reused: the tight box of the laid-out figure, then no layout engine while
+    # rendering (bbox_inches="tight", or any engine, even "none", makes savefig draw twice)
+    if _changed_since_drawn(fig):
         fig.draw_without_rendering()
     box = fig.get_tightbbox().padded(0.1)
     engine = fig.get_layout_engine()
-    fig.set_layout_engine("none")
+    fig.set_layout_engine(None)
     try:
         fig.savefig(buf, format="png", dpi=dpi, bbox_inches=box, metadata={"Software": None})
     finally:
@@ -98,6 +98,19 @@ def render_png(fig: "plt.Figure", dpi: int = DPI, colors: int = COLORS) -> bytes
     out = io.BytesIO()
     img.quantize(colors=colors, method=Image.Quantize.FASTOCTREE).save(out, format="png", compress_level=7)
     return out.getvalue()
+
+
+def _changed_since_drawn(fig) -> bool:
+    """Whether an artist of ``fig`` changed after its last draw. Arrow annotations and empty texts
+    do not count: a draw leaves them stale (it places the arrow, or skips the text and its position)."""
+    from matplotlib.text import Annotation, Text
+
+    def dirty(artist) -> bool:
+        if not artist.stale or isinstance(artist, Annotation) or isinstance(artist, Text) and not artist.get_text():
+            return False
+        kids = [c for c in artist.get_children() if c.stale]
+        return not kids or any(dirty(c) for c in kids)
+    return dirty(fig)       # a figure never drawn is stale down to its leaves
 
 
 def _label(value: Any) -> str:
