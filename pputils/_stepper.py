@@ -1,7 +1,7 @@
 """The stepping loop behind :func:`pputils.simulate`, and the table of the ways a run ends.
 
-:func:`step` advances a ``scipy.integrate`` solver exactly as ``solve_ivp(dense_output=True,
-events=...)`` does (the same calls in the same order, so the same numbers; a test pins it) and
+:func:`step` advances a ``scipy.integrate`` solver exactly as ``solve_ivp(t_eval=..., events=...)``
+does (the same calls in the same order, so the same numbers; a test pins it) and
 adds, after every accepted step, a check that the state and the inputs are finite and a work
 budget. A non-finite value is an evaluation whose result is not finite, or one that raised an
 :class:`ArithmeticError` (ZeroDivisionError, OverflowError: where numpy would give inf or nan);
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau
 from scipy.optimize import brentq
 
 #: ``solve_ivp`` method names and the solver classes they stand for
@@ -57,8 +57,7 @@ class Run:
     """What :func:`step` did: the accepted steps, why it stopped, and the work it took."""
 
     ts: list
-    interpolants: list
-    alt_segment: bool
+    y_out: list                  # the states at the output times k dt, one array per step that has some
     y_end: np.ndarray
     event: int | None = None     # index of the terminal event that stopped the run
     failure: str | None = None   # "nonfinite", "collapse", "budget" or "pace" (keys of OUTCOMES)
@@ -72,19 +71,19 @@ class Run:
     def t_end(self) -> float:
         return float(self.ts[-1])
 
-    def solution(self) -> OdeSolution:
-        return OdeSolution(self.ts, self.interpolants, alt_segment=self.alt_segment)
-
+    def samples(self, t: np.ndarray) -> np.ndarray:
+        """The states at the output times ``t``; the last state at those the run did not reach."""
+        return np.hstack([*self.y_out, np.repeat(self.y_end[:, None], t.size, axis=1)])[:, :t.size]
 
 
 def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol, signs: Callable,
-         events: list, inputs: Callable, max_evals: int) -> Run:
+         events: list, inputs: Callable, max_evals: int, dt: float) -> Run:
     """Integrate y' = f(t, y) from t = 0 to ``t_final`` as ``solve_ivp`` does, checking every step.
 
     ``f`` is all NaN where the closed loop is not finite. ``events``: terminal events ``g(t, y)``,
     direction -1 (``solve_ivp``'s convention), whose zero brentq locates; ``signs(t, y)``, a list
     of the same signs and cheaper, is tested after every step. ``inputs(t, y)`` gives the
-    law's (v, omega). Explicit methods reject a step with a non-finite derivative; LSODA, BDF and
+    law's (v, omega); the state is kept at the output times k ``dt``. Explicit methods reject a step with a non-finite derivative; LSODA, BDF and
     Radau may accept one: after a step that met a non-finite value their inputs are checked, and
     if they are not finite the step is dropped and the run goes on from the last state with DOP853
     (``Run.switched`` says so; so does the result's message). Over ``max_evals`` evaluations the
@@ -102,7 +101,7 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
     if isinstance(cls, str) or not (isinstance(cls, type) and issubclass(cls, OdeSolver)):
         raise ValueError(f"method must be one of {', '.join(METHODS)} (or an OdeSolver class), got {method!r}")
     solver = cls(fun, 0.0, y0, t_final, rtol=rtol, atol=atol)
-    run = Run(ts=[0.0], interpolants=[], alt_segment=cls in (BDF, LSODA), y_end=y0)
+    run, k, alt = Run(ts=[0.0], y_out=[], y_end=y0), 0, cls in (BDF, LSODA)  # alt: a tie goes to the later step
     g = signs(0.0, y0)
     y_prev = y0
     while True:
@@ -131,21 +130,22 @@ def step(f: Callable, y0: np.ndarray, t_final: float, method, rtol: float, atol,
             solver = DOP853(fun, t_old, y_prev, t_final, rtol=rtol, atol=atol)
             continue
         run.n_steps += 1
-        sol = solver.dense_output()
-        run.interpolants.append(sol)
-        g_new = signs(t, y)
+        sol, g_new = None, signs(t, y)
         active = [i for i, (a, b) in enumerate(zip(g, g_new)) if a >= 0 and b <= 0]  # direction -1 crossings
         if active:
+            sol = solver.dense_output()
             roots = np.asarray([brentq(lambda tt, ev=events[i]: ev(tt, sol(tt)), t_old, t,
                                        xtol=4 * _EPS, rtol=4 * _EPS) for i in active])
             first = int(np.argsort(roots)[0])  # every event is terminal: the earliest stops the run
             run.event, t = int(active[first]), float(roots[first])
             y = sol(t)
-        g = g_new
-        if len(run.ts) > 1 and run.ts[-1] == t:
-            run.interpolants.pop()
-        else:
-            run.ts.append(t)
+        g, out = g_new, []
+        while (tk := k * dt) < t or tk == t and not alt:  # the output times in this step, as OdeSolution picks
+            out.append(tk)
+            k += 1
+        if out:
+            run.y_out.append((sol or solver.dense_output())(np.array(out)))
+        run.ts += [] if run.ts[-1] == t else [t]  # an event at the step's start adds no time
         run.y_end, y_prev = y, solver.y
         run.n_eval, run.nfev = work["n"], int(solver.nfev)  # dense output may evaluate f too (DOP853)
         if run.event is not None or solver.status == "finished":

@@ -401,7 +401,7 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
     atol_vec = np.full(s.y0.shape, float(atol))
     atol_vec[:2] = min(ATOL_POS, atol)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # non-finite values are checked
-        run = step(f, s.y0, s.t_final, method, rtol, atol_vec, signs, events, at, max_evals)
+        run = step(f, s.y0, s.t_final, method, rtol, atol_vec, signs, events, at, max_evals, dt)
     facts = {"law": s.law.key, "t_final": s.t_final, "stop_tol": stop_tol, "r_min": R_MIN, "max_evals": max_evals,
              "n_steps": run.n_steps, "n_eval": run.n_eval, "t_fail": run.t_fail, "t": run.t_end,
              "eq": (" " + s.law.equations["bound"]) if "bound" in s.law.equations else ""}
@@ -515,14 +515,14 @@ def sample(s: Setup, run, dt: float, status: str, message: str,
            drop_last: bool = False) -> tuple[SimulationResult, float | None]:
     """A run's trajectory on the grid t = k dt (plus its end time), cut before its first non-finite
     sample, and the time of that sample (None if all are finite). ``run`` needs ``ts``, ``t_end``,
-    ``y_end`` and ``solution()``; ``drop_last`` drops a non-finite last sample silently (a barrier
+    ``y_end`` and ``samples(t)``; ``drop_last`` drops a non-finite last sample silently (a barrier
     function exactly at its bound)."""
     t_end = run.t_end
     n = int(math.floor(t_end / dt + 1e-9))
     t = np.arange(n + 1) * dt
     if t[-1] < t_end - 1e-12:
         t = np.append(t, t_end)
-    Y = run.solution()(t) if len(run.ts) > 1 else np.asarray(run.y_end, dtype=float)[:, None]
+    Y = run.samples(t) if len(run.ts) > 1 else np.asarray(run.y_end, dtype=float)[:, None]
     Y[:, -1] = run.y_end
     law, p = s.law, s.p
     fam = FAMILIES[law.family]

@@ -138,10 +138,10 @@ def test_the_stepping_loop_gives_the_numbers_of_solve_ivp(key, reference, t_fina
     atol_vec = np.full(s.y0.shape, atol)
     atol_vec[:2] = min(ATOL_POS, atol)
     with np.errstate(all="ignore"):
-        ref = solve_ivp(rhs(s), (0.0, t_final), s.y0, method=method, rtol=rtol, atol=atol_vec, dense_output=True)
+        ref = solve_ivp(rhs(s), (0.0, t_final), s.y0, method=method, rtol=rtol, atol=atol_vec, t_eval=res.t)
     assert res.status == "t_final" and ref.status == 0
     assert res.nfev == ref.nfev
-    xg, yg, thg = ref.sol(res.t)[:3]
+    xg, yg, thg = ref.y[:3]
     assert np.array_equal(res.x, xg) and np.array_equal(res.y, yg) and np.array_equal(res.theta, thg)
 
 

@@ -628,14 +628,14 @@ def simulate_robot_batch(law, q0s, robot: Robot = IDEAL, t_final: float | None =
 
 class _Sol:
     """What :func:`pputils.simulation.sample` reads of a run (``t_end``, ``y_end``,
-    ``solution()``), over the recorded fixed-step samples (linear interpolation)."""
+    ``samples(t)``), over the recorded fixed-step samples (linear interpolation)."""
 
     def __init__(self, t: np.ndarray, Y: np.ndarray):
         self.t, self.ts, self._Y = t, t, Y
         self.t_end, self.y_end, self.nfev = float(t[-1]), Y[:, -1].copy(), 0
 
-    def solution(self):
-        return lambda tt: np.vstack([np.interp(np.atleast_1d(tt), self.t, row) for row in self._Y])
+    def samples(self, tt: np.ndarray) -> np.ndarray:
+        return np.vstack([np.interp(tt, self.t, row) for row in self._Y])
 
 
 def simulate_robot(law, q0, robot: Robot = IDEAL, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
