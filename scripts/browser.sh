@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The browser suite: tests/browser/site_checks.py against the built site in _build/html, and
-# tests/browser/live_lab.py (JupyterLab on a copy of book/ch3_polar.ipynb, a slider moved live):
+# tests/browser/live_lab.py (JupyterLab: every notebook opened, ch3 run and a slider moved live):
 # Debian's chromium driven by Playwright, the network off (unshare -n, loopback up).
 # Installs chromium with apt when it is missing and we are root; otherwise fails clearly.
 # Extra arguments go to pytest (e.g. -k ch3). Last line: "browser: N passed, M failed".
@@ -23,7 +23,7 @@ if ! command -v chromium >/dev/null; then
   fi
 fi
 
-# site_checks.py: the built site; live_lab.py: JupyterLab + a kernel on a copy of ch3 (~1 min)
+# site_checks.py: the built site; live_lab.py: JupyterLab on copies of the notebooks (each opened; ch3 run)
 suite="$bin/pytest -p no:cacheprovider -q tests/browser/site_checks.py tests/browser/live_lab.py $*"
 if command -v ip >/dev/null && unshare -n true 2>/dev/null; then
   unshare -n sh -c "ip link set lo up && $suite"

@@ -17,6 +17,8 @@ Every source of run-to-run difference is removed where it arises:
 * consecutive stdout/stderr messages of a cell are merged (their split depends on timing);
 * ipywidgets' model ids (random UUIDs, made by the kernel) are replaced by ids derived from
   the notebook's name and the order of appearance;
+* the values of the prose's ``{eval}`` expressions are stored in their markdown cells
+  (:func:`pputils.claims.inline.expression_results`), taken from the glue outputs;
 * the kernel runs with a fixed hash seed (``PYTHONHASHSEED``) and ``SOURCE_DATE_EPOCH``
   (matplotlib's date in SVG/PDF metadata); PNG figures carry no date;
 * matplotlib's JavaScript animations (``to_jshtml``) name their elements with a random
@@ -43,6 +45,7 @@ from jupyter_client import KernelManager
 from nbclient import NotebookClient
 
 from pputils import launch
+from pputils.claims import inline
 
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
@@ -121,6 +124,7 @@ def canonical(nb, salt: str) -> None:
         cell.metadata.pop("execution", None)
         _coalesce_streams(cell)
     _stable_ids(nb, salt)
+    inline.expression_results(nb)  # the prose's numbers, shown by JupyterLab before any cell runs
 
 
 WALL_TIME_TAG = "wall-time"

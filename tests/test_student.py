@@ -255,6 +255,27 @@ def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
     assert "has other code in this cell" in got.stdout and "the book build did not run it" in got.stdout
 
 
+@pytest.mark.parametrize("path", sorted((ROOT / "book").glob("*.ipynb")), ids=lambda p: p.stem)
+def test_the_prose_values_jupyterlab_shows_are_the_glued_ones(path):
+    """Each markdown cell keeps the values of its {eval} expressions (what JupyterLab shows before any cell
+    runs), equal to the notebook's glue outputs, which nbval proves current: change a glued value and
+    this fails until `make notebooks` writes both again. A quoted name nobody glues is refused."""
+    import copy
+
+    from pputils.claims import inline
+    nb = json.loads(path.read_text())
+    expected = copy.deepcopy(nb)
+    inline.expression_results(expected)
+    for i, (have, want) in enumerate(zip(nb["cells"], expected["cells"])):
+        assert have["metadata"].get("user_expressions") == want["metadata"].get("user_expressions"), (
+            f"{path.name}, cell {i}: the saved values of the prose differ from the glue outputs; run make notebooks NB={path.stem}")
+    quoted = [c for c in expected["cells"] if c["metadata"].get("user_expressions")]
+    if quoted:
+        quoted[0]["source"] = "".join(quoted[0]["source"]) + " {eval}`claims.glued.nobody_glues_this`"
+        with pytest.raises(KeyError, match="nobody_glues_this"):
+            inline.expression_results(expected)
+
+
 def test_install_cells_follow_the_repository_setting(tmp_path):
     """Every notebook has one install cell; it is the one _config.yml's repository.url implies."""
     import nbformat

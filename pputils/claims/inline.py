@@ -6,13 +6,61 @@ On the site this role replaces myst-nb's ``eval`` (which needs a live kernel in 
 pastes the text glued under ``NAME`` in the same notebook, from its outputs, as
 ``{glue:text}`NAME` `` does: it works on executed and on committed outputs alike, and nbval
 checks those outputs. Any other expression is a build warning (an error with ``-W``).
+
+JupyterLab shows the numbers before any cell runs too: :func:`expression_results` stores each
+markdown cell's values in its metadata (``user_expressions``, where jupyterlab-myst keeps what
+the kernel answered), from the same glue outputs; the executor of the notebooks writes them.
 """
 from __future__ import annotations
 
+import ast
 import re
 
 #: the only expression the book's prose evaluates
 EXPRESSION = re.compile(r"claims\.glued\.([A-Za-z_]\w*)")
+#: an inline expression of the prose
+ROLE = re.compile(r"\{eval\}`([^`]*)`")
+GLUE_MIME = "application/papermill.record/text/plain"
+
+
+def _text(value) -> str:   # a notebook's text, as nbformat reads it (str) or as stored (list of lines)
+    return "".join(value) if isinstance(value, list) else value
+
+
+def glued_texts(nb) -> dict:
+    """``{name: text}`` of the glue outputs of notebook ``nb`` (a dict as nbformat reads it)."""
+    out = {}
+    for cell in nb["cells"]:
+        for o in cell.get("outputs", []) if cell["cell_type"] == "code" else []:
+            name = o.get("metadata", {}).get("scrapbook", {}).get("name")
+            if name is not None and GLUE_MIME in o.get("data", {}):
+                out[name] = ast.literal_eval(_text(o["data"][GLUE_MIME]))
+    return out
+
+
+def expression_results(nb) -> None:
+    """Store in each markdown cell of ``nb`` the values of its ``{eval}`` expressions, as jupyterlab-myst
+    does after running the cell (``metadata.user_expressions``), from the notebook's glue outputs.
+
+    Raises
+    ------
+    KeyError
+        The prose quotes a name that no cell of the notebook glues.
+    """
+    texts = glued_texts(nb)
+    for cell in nb["cells"]:
+        found = ROLE.findall(_text(cell["source"])) if cell["cell_type"] == "markdown" else []
+        if not found:
+            cell["metadata"].pop("user_expressions", None)
+            continue
+        results = []
+        for expr in found:
+            match = EXPRESSION.fullmatch(expr.strip())
+            if match is None or match.group(1) not in texts:
+                raise KeyError(f"{{eval}}`{expr}`: no cell of the notebook glues {expr.strip()!r}")
+            results.append({"expression": expr, "result": {"status": "ok", "data": {"text/plain": texts[match.group(1)]},
+                                                           "metadata": {}}})
+        cell["metadata"]["user_expressions"] = results
 
 
 def setup(app) -> dict:

@@ -5,17 +5,18 @@ Run by ``scripts/browser.sh`` (so by ``make test``) with the network off, like t
     unshare -n sh -c 'ip link set lo up && .venv/bin/pytest tests/browser/live_lab.py'
 
 What it does, as a student would after ``make lab``: start JupyterLab (token, no browser,
-127.0.0.1, a copy of ``book/ch3_polar.ipynb`` in a temporary folder so the checkout is never
-written), open the notebook in Debian's chromium and
+127.0.0.1, copies of the book's notebooks in a temporary folder so the checkout is never
+written), open them in Debian's chromium and
 
-* save it unchanged: the same bytes (``git status`` stays clean after a session);
-* run the cells up to the explorer of Fig 3.3 (law (3.5)), move its ``k2`` slider and see the
+* open every notebook without running it: the prose is rendered MyST with its computed numbers
+  (saved in the markdown cells with the outputs), the exercises' solutions are collapsed;
+* save chapter 3 unchanged: the same bytes (``git status`` stays clean after a session);
+* run chapter 3 up to the explorer of Fig 3.3 (law (3.5)), move its ``k2`` slider and see the
   figure change, then set ``k3 = 0.5``, which (3.6) forbids, and see the error message;
-* *Run All*: no rendered markdown cell shows raw MyST (jupyterlab-myst renders it), every
-  computed number of the prose is evaluated, the exercises' solutions are collapsed.
+* *Run All* on chapter 3: the kernel re-evaluates every number of the prose, none shows raw.
 
-Only chapter 3 (the largest: 11 explorers, 79 quoted numbers): *Run All* on every chapter
-would add about 15 min on a 2-core machine. Cost here: ~2-8 min (kernel start, the chapter's
+*Run All* only on chapter 3 (the largest: 11 explorers, 79 quoted numbers): on every chapter it
+would add about 15 min on a 2-core machine. Cost here: ~3-9 min (kernel start, the chapter's
 cells, redraws), depending on the machine's load. Every explorer of every chapter is moved in
 a real kernel by ``tests/test_widgets.py`` instead.
 """
@@ -63,7 +64,8 @@ def lab(tmp_path_factory):
     work = tmp_path_factory.mktemp("lab")
     book = work / "book"
     book.mkdir()
-    shutil.copy(NOTEBOOK, book / NOTEBOOK.name)
+    for nb in NOTEBOOK.parent.glob("*.ipynb"):
+        shutil.copy(nb, book / nb.name)
     settings = work / "settings" / "@jupyterlab" / "notebook-extension"
     settings.mkdir(parents=True)
     # every cell in the DOM (no virtual scrolling), so the test can find the explorer's cell
@@ -244,3 +246,62 @@ def test_run_all_reads_as_on_the_site(lab, browser):
     shots.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(shots / "live_lab_run_all.png"))
     page.close()
+
+
+CHAPTERS = sorted(p.name for p in NOTEBOOK.parent.glob("*.ipynb"))
+
+
+@pytest.fixture(scope="module")
+def lab_page(lab, browser):
+    """One JupyterLab page for the notebooks opened one after the other (the app loads once)."""
+    url, token, _ = lab
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.goto(f"{url}/lab?token={token}", wait_until="domcontentloaded")
+    page.wait_for_function("window.jupyterapp && jupyterapp.started !== undefined", timeout=RUN_TIMEOUT_MS)
+    page.evaluate("async () => { await jupyterapp.started; await jupyterapp.restored; jupyterapp.shell.closeAll(); }")
+    yield page
+    page.close()
+
+
+@pytest.mark.parametrize("name", CHAPTERS)
+def test_every_notebook_reads_on_open(lab_page, name):
+    """Each notebook as a student first sees it in JupyterLab, before running anything: the markdown
+    is rendered MyST, every computed number of the prose shows its value (kept in the cell's
+    metadata with the saved outputs, :func:`pputils.claims.inline.expression_results`), and the
+    solutions of the exercises are collapsed."""
+    page = lab_page
+    cells = json.loads((NOTEBOOK.parent / name).read_text())["cells"]
+    prose = "".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
+    n_md = sum(c["cell_type"] == "markdown" for c in cells)
+    panel = page.evaluate("async (path) => { const w = await jupyterapp.commands.execute('docmanager:open',"
+                          " {path, kernel: {name: 'python3'}}); await w.context.ready; return w.id; }", name)
+    md = f"#{panel} .jp-MarkdownCell .myst"   # this notebook's cells only
+    page.wait_for_function(f"(() => {{ const m = [...document.querySelectorAll('{md}')];"
+                           f" return m.length >= {n_md} && m.every(e => e.innerText.trim().length > 0); }})()",
+                           timeout=RUN_TIMEOUT_MS)
+    values = [e["result"]["data"]["text/plain"] for c in cells for e in c["metadata"].get("user_expressions", [])]
+    deadline = time.monotonic() + 60
+    while True:   # the expressions' values are rendered after the markdown, one by one
+        texts = page.locator(md).all_inner_texts()
+        missing = [v for v in values if v not in "\n".join(texts)]
+        if not missing or time.monotonic() > deadline:
+            break
+        page.wait_for_timeout(250)
+    page.screenshot(path=str(Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots")) / f"lab_open_{Path(name).stem}.png"))
+    raw = [(t[:80], token_) for t in texts for token_ in RAW_MYST if token_ in t]
+    unknown = page.locator(f"#{panel}").get_by_text("Unknown Directive", exact=False).count()
+    unevaluated = [t[:120] for t in texts if "claims.glued." in t]
+    shown = page.locator(f"#{panel} .jp-MarkdownCell details[open]").count()
+    closed = page.locator(f"#{panel} .jp-MarkdownCell details:not([open])").count()
+    page.evaluate("async () => { const w = jupyterapp.shell.currentWidget;"
+                  " await w.sessionContext.shutdown(); w.dispose(); }")
+    assert not raw, f"{name}: raw MyST in rendered markdown: {raw[:5]}"
+    # the API page's reference is written by Sphinx's autodoc (eval-rst blocks), which only the site
+    # renders: JupyterLab shows each block as an unknown directive with its content; help() in a cell
+    # shows the same docstrings. Any other unknown directive fails.
+    assert unknown == prose.count("```{eval-rst}"), f"{name}: {unknown} directives jupyterlab-myst does not know"
+    assert not unevaluated, f"{name}: numbers shown as their expression: {unevaluated[:3]}"
+    assert len(values) == prose.count("{eval}`"), f"{name}: an expression without its saved value"
+    assert not missing, f"{name}: values not shown: {missing[:5]}"
+    n_solutions = prose.count("{solution}")
+    assert shown == 0 and closed >= n_solutions, f"{name}: {shown} solutions open, {closed} closed of {n_solutions}"
