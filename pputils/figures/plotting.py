@@ -100,6 +100,8 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 9.0, height: fl
 def _series(res: SimulationResult, name: str) -> np.ndarray:
     if name in ("x", "y", "theta", "v", "omega"):
         return getattr(res, name)
+    if name.endswith((":lo", ":hi")):   # a performance bound of a coordinate
+        return res.bounds[name[:-3]][name.endswith(":hi")]
     return res.coords[name]
 
 
@@ -246,16 +248,22 @@ def _time_axis(ax, res_t, robust: bool = False):
 
 def plot_coords(ax, res: SimulationResult, names=None, *, title: str | None = None, style: str = "-",
                 label_suffix: str = ""):
-    """The law's coordinates over time (default: r, gamma, delta or e1, e2, e3)."""
+    """The law's coordinates over time (default: r, gamma, delta or e1, e2, e3); a coordinate the
+    law bounds is drawn with its performance bounds (thin dash-dot lines of its colour)."""
     if names is None:
         names = [n for n in ("r", "gamma", "delta", "e1", "e2", "e3", "ex", "ey") if n in res.coords]
     lines = []
     for n in names:
         data = _series(res, n)
-        ln, = ax.plot(res.t, data, style, color=COLORS.get(n), label=LABELS.get(n, n).split(" [")[0] + label_suffix)
+        sym = LABELS.get(n, n).split(" [")[0]
+        ln, = ax.plot(res.t, data, style, color=COLORS.get(n), label=sym + label_suffix)
         ln.pputils_name = n
         lines.append(ln)
         mark_end(ax, res, res.t, data, ln.get_color())
+        for side in ("hi", "lo") if n in res.bounds else ():
+            b, = ax.plot(res.t, _series(res, f"{n}:{side}"), "-.", lw=0.9, color=ln.get_color(),
+                         label=f"bounds of {sym}" if side == "hi" else "_nolegend_")
+            b.pputils_name = f"{n}:{side}"
     ax.pputils_names = list(dict.fromkeys([*getattr(ax, "pputils_names", []), *names]))
     ax.set_ylabel(unit_label(ax.pputils_names))
     if not any(ln.get_gid() == "pp-guide" for ln in ax.get_lines()):
