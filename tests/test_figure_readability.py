@@ -83,3 +83,31 @@ def test_one_spike_is_clipped_and_annotated():
     ax2 = plotting.new_figure(1, 1, squeeze=False)[1][0, 0]
     ax2.plot(t, np.sin(t))
     assert plotting.robust_ylim(ax2) == []      # no spike: the full range stays
+
+
+def _bounds_of(key: str) -> set:
+    """The coordinates law ``key`` bounds (its registry entry), e.g. {"e3"} for 4.17."""
+    from pputils import LAWS
+    from pputils.simulation import prepare
+    law = LAWS.get(key)
+    if law is None or law.bounds is None:
+        return set()
+    ref = next((r for r in law.references if r != "none"), None)
+    return set(law.bounds(0.0, prepare(key, (-1.0, -1.0, 0.0), reference=ref).p))
+
+
+@pytest.mark.parametrize("number", NUMBERS)
+def test_a_bounded_coordinate_is_drawn_with_its_bounds(number):
+    """Where the law of a run bounds a coordinate, every time panel of that coordinate draws the bound."""
+    fig, checked = figures.get(number)(), 0
+    for ax in fig.axes:
+        drawn = {getattr(ln, "pputils_name", None) for ln in ax.get_lines()}
+        for ln in ax.get_lines():
+            name, key = getattr(ln, "pputils_name", None), getattr(ln, "pputils_law", None)
+            if key is not None and name in _bounds_of(key):
+                checked += 1
+                assert {f"{name}:hi", f"{name}:lo"} <= drawn, (
+                    f"Fig {number}, panel {ax.get_title(loc='left') or ax.get_title()!r}: {name} of law {key} "
+                    "without its bounds")
+    if number in ("3.8", "3.10", "4.7", "4.10", "4.13"):   # their runs' laws bound gamma, r or e3
+        assert checked, f"Fig {number}: no panel of a bounded coordinate found"

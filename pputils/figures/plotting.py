@@ -257,7 +257,7 @@ def plot_coords(ax, res: SimulationResult, names=None, *, title: str | None = No
         data = _series(res, n)
         sym = LABELS.get(n, n).split(" [")[0]
         ln, = ax.plot(res.t, data, style, color=COLORS.get(n), label=sym + label_suffix)
-        ln.pputils_name = n
+        ln.pputils_name, ln.pputils_law = n, res.law
         lines.append(ln)
         mark_end(ax, res, res.t, data, ln.get_color())
         for side in ("hi", "lo") if n in res.bounds else ():
