@@ -56,6 +56,26 @@ def test_check_catches_tiny_type():
     assert any("'tiny'" in p for p in plotting.readability_problems(fig))
 
 
+def test_check_catches_overlapping_text_and_stacked_peak_notes_do_not_overlap():
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
+    ax = axes[0, 0]
+    ax.plot([0, 1], [0, 1])
+    ax.set_ylabel("y [m]")
+    ax.annotate("peak 1.34", (0.5, 0.5))
+    ax.annotate("peak 11.7", (0.5, 0.5))
+    assert any("overlaps text" in p for p in plotting.readability_problems(fig))
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
+    ax = axes[0, 0]
+    t = np.linspace(0, 10, 1001)
+    for k in range(3):   # three curves with a spike at the same instant: three notes at one spot of the edge
+        w = np.sin(t + k)
+        w[5] = 40.0 + k
+        ax.plot(t, w)
+    ax.set_ylabel("w [rad/s]")
+    assert len(plotting.robust_ylim(ax)) == 3
+    assert plotting.overlapping_texts(fig) == []
+
+
 def test_place_legends_moves_a_legend_off_the_data():
     fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
     ax = axes[0, 0]

@@ -150,8 +150,8 @@ def robust_ylim(ax, lines=None, *, unit: str | None = None):
     The y range is that of the samples between the quantiles :data:`ROBUST_Q` of every
     curve (padded by 15 %). When the full range is more than :data:`SPIKE_RATIO` times
     wider, the axis is clipped to the robust range and each clipped peak gets a marker on
-    the axis edge with its value ("peak 35.2"); otherwise the full range is kept.
-    Returns the list of clipped ``(line, t, value)``.
+    the axis edge with its value ("peak 35.2"; the notes of one edge stacked, never on each
+    other); otherwise the full range is kept. Returns the list of clipped ``(line, t, value)``.
     """
     for old in getattr(ax, "_pp_clip_artists", []):
         old.remove()
@@ -182,8 +182,9 @@ def robust_ylim(ax, lines=None, *, unit: str | None = None):
                 mark, = ax.plot([x[i]], [edge], marker=mk, ms=7, color=ln.get_color(), clip_on=False, ls="none",
                                 zorder=6, gid="pp-clip")
                 ax._pp_clip_artists.append(mark)
+                k = sum((c[2] > top) == (va == "top") for c in clipped)   # notes on this edge so far: stacked
                 note = ax.annotate(f"{'peak' if va == 'top' else 'min'} {y[i]:.3g}" + (f" {unit}" if unit else ""),
-                            (x[i], edge), xytext=(6, -3 if va == "top" else 3), textcoords="offset points",
+                            (x[i], edge), xytext=(6, -3 - 13 * k if va == "top" else 3 + 13 * k), textcoords="offset points",
                             ha="left", va=va, fontsize=SMALL_PT, color=ln.get_color(),
                             bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85), zorder=7)
                 ax._pp_clip_artists.append(note)
@@ -747,6 +748,23 @@ def _is_data_axes(ax) -> bool:
         ax.get_lines() or ax.collections or ax.images)
 
 
+def overlapping_texts(fig, pad: float = 1.0) -> list[tuple[str, str]]:
+    """Pairs of visible texts of a drawn ``fig`` whose boxes overlap by more than ``pad`` px: titles,
+    axis labels, value notes, figure texts (tick labels and legend entries are laid out by matplotlib)."""
+    from matplotlib.text import Text
+
+    own = set()
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            own |= {id(t) for t in [*axis.get_ticklabels(which="both"), axis.get_offset_text()]}
+        if ax.get_legend() is not None:
+            own |= {id(t) for t in [*ax.get_legend().get_texts(), ax.get_legend().get_title()]}
+    boxes = [(t.get_text(), t.get_window_extent()) for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and id(t) not in own]
+    return [(a[:30], b[:30]) for i, (a, p) in enumerate(boxes) for b, q in boxes[i + 1:]
+            if min(p.x1, q.x1) - max(p.x0, q.x0) > pad and min(p.y1, q.y1) - max(p.y0, q.y0) > pad]
+
+
 def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
     """What makes ``fig`` hard to read on the site (empty list: nothing).
 
@@ -754,7 +772,8 @@ def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
       or is declared dimensionless (:func:`unitless`);
     * no legend covers data (:func:`legend_overlap`);
     * no text is smaller than ``min_px`` CSS px at the width the site shows the figure
-      (:func:`display_scale`).
+      (:func:`display_scale`);
+    * no two texts overlap (:func:`overlapping_texts`).
     """
     from matplotlib.text import Text
 
@@ -772,6 +791,7 @@ def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
         overlap = legend_overlap(ax)
         if overlap:
             problems.append(f"{name}: legend covers data ({overlap} hits)")
+    problems += [f"text {a!r} overlaps text {b!r}" for a, b in overlapping_texts(fig)]
     scale = display_scale(fig)
     seen = set()
     for text in fig.findobj(Text):
