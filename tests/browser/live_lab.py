@@ -274,7 +274,8 @@ def test_every_notebook_reads_on_open(lab_page, name):
     prose = "".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
     n_md = sum(c["cell_type"] == "markdown" for c in cells)
     panel = page.evaluate("async (path) => { const w = await jupyterapp.commands.execute('docmanager:open',"
-                          " {path, kernel: {name: 'python3'}}); await w.context.ready; return w.id; }", name)
+                          " {path, kernel: {name: 'python3'}}); await w.context.ready; window.ppOpened = w;"
+                          " return w.id; }", name)   # kept: a page without focus has no currentWidget
     md = f"#{panel} .jp-MarkdownCell .myst"   # this notebook's cells only
     page.wait_for_function(f"(() => {{ const m = [...document.querySelectorAll('{md}')];"
                            f" return m.length >= {n_md} && m.every(e => e.innerText.trim().length > 0); }})()",
@@ -293,8 +294,7 @@ def test_every_notebook_reads_on_open(lab_page, name):
     unevaluated = [t[:120] for t in texts if "claims.glued." in t]
     shown = page.locator(f"#{panel} .jp-MarkdownCell details[open]").count()
     closed = page.locator(f"#{panel} .jp-MarkdownCell details:not([open])").count()
-    page.evaluate("async () => { const w = jupyterapp.shell.currentWidget;"
-                  " await w.sessionContext.shutdown(); w.dispose(); }")
+    page.evaluate("async () => { const w = window.ppOpened; await w.sessionContext.shutdown(); w.dispose(); }")
     assert not raw, f"{name}: raw MyST in rendered markdown: {raw[:5]}"
     # the API page's reference is written by Sphinx's autodoc (eval-rst blocks), which only the site
     # renders: JupyterLab shows each block as an unknown directive with its content; help() in a cell
