@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The browser suite: tests/browser/site_checks.py against the built site in _build/html, and
 # tests/browser/live_lab.py (JupyterLab: every notebook opened, ch3 run and a slider moved live):
-# Debian's chromium driven by Playwright, the network off (unshare -n, loopback up).
+# Debian's chromium driven by Playwright, the network off (unshare -n, loopback up), the two files
+# on two processes (pytest-xdist --dist loadfile: each waits on its browser about half the time).
 # Installs chromium with apt when it is missing and we are root; otherwise fails clearly.
 # Extra arguments go to pytest (e.g. -k ch3). Last line: "browser: N passed, M failed".
 set -euo pipefail
@@ -24,7 +25,8 @@ if ! command -v chromium >/dev/null; then
 fi
 
 # site_checks.py: the built site; live_lab.py: JupyterLab on copies of the notebooks (each opened; ch3 run)
-suite="$bin/pytest -p no:cacheprovider -q tests/browser/site_checks.py tests/browser/live_lab.py $*"
+# two processes, one per file (site checks, JupyterLab): each waits on its browser about half the time
+suite="$bin/pytest -p no:cacheprovider -q -n 2 --dist loadfile tests/browser/site_checks.py tests/browser/live_lab.py $*"
 if command -v ip >/dev/null && unshare -n true 2>/dev/null; then
   unshare -n sh -c "ip link set lo up && $suite"
 else

@@ -4,7 +4,7 @@
 # Each notebook is executed once: by the book build (static explorers and their frames are
 # written then); nbval then compares the build's executed copies (_build/jupyter_execute) with the
 # saved outputs (book/conftest.py --nbval-saved-run), with nbval's own markers and comparison.
-# `bash scripts/test.sh fast` runs the first stage only (what `make test-fast` runs).
+# `bash scripts/test.sh fast` runs the first stage only, without the slow tests (`make test-fast`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=.venv/bin
@@ -29,9 +29,13 @@ stage() {  # stage NAME COMMAND...: run, time, record; the first failure ends th
   if [ "$rc" -ne 0 ]; then failed=$name; exit "$rc"; fi
 }
 
-# unit tests and doctests, on 2 processes (pytest-xdist)
-stage "unit tests and doctests" "$bin/pytest" -q -n 2 tests
-[ "${1:-}" = fast ] && exit 0
+# unit tests and doctests, on 2 processes (pytest-xdist); `fast` leaves out the tests marked slow
+# (kernels, make, nbval, a cluster, recomputed stored data: pyproject.toml lists the marker)
+if [ "${1:-}" = fast ]; then
+  stage "unit tests and doctests, not slow (make test-fast)" "$bin/pytest" -q -n 2 --dist worksteal -m "not slow" tests
+  exit 0
+fi
+stage "unit tests and doctests" "$bin/pytest" -q -n 2 --dist worksteal tests
 stage "book build (warnings are errors; executes every notebook, two at a time)" \
   "$bin/python" scripts/build.py . --all -W -n --keep-going
 stage "saved notebook outputs vs the build's run (nbval comparison)" \

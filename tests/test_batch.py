@@ -30,7 +30,9 @@ from pputils import BoundViolation, simulate
 from pputils.verification.batch import BatchResult, simulate_batch
 from pputils.simulation import prepare
 
-CASES = [("3.5", None), ("3.16c", None), ("3.9", None), ("4.23", "heating"), ("4.17", "oscillator"), ("2.19", None)]
+#: 2.19 (its steps shrink as xi -> 0) and 4.23 with the heating reference cost most: slow
+CASES = [("3.5", None), ("3.16c", None), ("3.9", None), pytest.param("4.23", "heating", marks=pytest.mark.slow),
+         ("4.17", "oscillator"), pytest.param("2.19", None, marks=pytest.mark.slow)]
 N = 20
 
 
@@ -94,6 +96,7 @@ def test_per_pose_parameters_follow_each_pose():
         assert abs(b.min_margin["r"][i] - r.margins()["r"]["margin"]) <= 2e-3
 
 
+@pytest.mark.slow
 def test_dfl_sign_groups():
     """Poses in all four quadrants (four branches of T_b for (2.19)) in one batch."""
     q0s = np.array([[1.0, 1.0, 0.3], [-1.0, 1.0, 0.3], [1.0, -1.0, 2.5], [-1.0, -1.0, 0.3]])

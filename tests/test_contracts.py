@@ -423,6 +423,7 @@ def _stiff_poses(n: int) -> np.ndarray:
     return np.column_stack([np.full(n, -1.0) + np.linspace(0.0, 0.02, n), np.full(n, -1.0), np.zeros(n)])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [1, 2000])
 def test_a_large_stiff_batch_ends_in_its_default_budget_within_the_limit(n):
     """The worst batches found: every pose stiff and still progressing, 1 pose (the loop's fixed

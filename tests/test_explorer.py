@@ -280,3 +280,36 @@ def test_sphinx_fills_the_path_from_the_page_to_the_frames(monkeypatch):
                          'data-folder="ppx-1" data-base="" style="">', format="html")
     hooks["doctree-resolved"](None, doc, "book/ch3_polar")
     assert 'data-base="../"' in doc.children[0].astext()
+
+
+def scaled_figure(scale: float = 1.0) -> "plt.Figure":
+    """A figure whose tick labels widen with ``scale`` (2 digits at 1, 6 at 1e5)."""
+    from pputils.figures import plotting
+    fig, axes = plotting.new_figure(1, 2, width=6.0, squeeze=False)
+    for ax in axes[0]:
+        ax.plot([0, 1, 2], [0, -scale, 2 * scale], label="curve")
+        ax.set_ylabel("y [m]")
+        ax.legend(loc="best")
+    return plotting.provenance(fig, note=f"scale={scale}")
+
+
+def test_frames_reuse_the_first_frames_layout_only_where_they_fit():
+    """A frame is drawn in the layout of the explorer's first (default) frame, with no layout
+    pass, unless its texts would not fit it: then it gets its own."""
+    ex = explorer.build(scaled_figure, {"scale": [1.0, 2.0, -1e5]}, {"scale": 1.0})
+    first, same, wide = (ex.frames[(i,)] for i in range(3))   # -1e5: 7-character tick labels
+    assert first.layout is not None and same.layout is None and wide.layout is not None
+    assert same.size == first.size
+
+
+@pytest.mark.parametrize("values", [{"k2": 30.0}, {"l_g": 8.0}])
+def test_a_frame_in_a_reused_layout_stays_readable(values):
+    """Fig 3.10 at other gains, drawn in the default frame's layout: no texts overlap and no
+    legend covers data (the checks of the book's figures)."""
+    from pputils import figures
+    from pputils.figures import plotting
+    _, layout = explorer.draw(figures.fig_3_10, {}, {}, explorer.DPI)
+    fig, used = explorer.draw(figures.fig_3_10, values, {}, explorer.DPI, layout)
+    assert used is layout
+    assert plotting.overlapping_texts(fig) == []
+    assert [plotting.legend_overlap(ax) for ax in fig.axes] == [0] * len(fig.axes)

@@ -8,6 +8,8 @@ See :func:`pputils.figures.plotting.readability_problems`.
 """
 from __future__ import annotations
 
+import functools
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -30,9 +32,12 @@ def _close():
 
 
 @pytest.mark.parametrize("number", NUMBERS)
-def test_figure_is_readable(number):
+def test_figure_is_readable_and_draws_the_bounds_of_its_bounded_coordinates(number):
+    """Readable (see the module docstring); and where the law of a run bounds a coordinate,
+    every time panel of that coordinate draws the bound (one build of the figure for both)."""
     fig = figures.get(number)()
     assert plotting.readability_problems(fig) == []
+    _assert_bounds_drawn(number, fig)
 
 
 def test_check_catches_a_legend_on_the_data_and_a_missing_unit():
@@ -105,6 +110,7 @@ def test_one_spike_is_clipped_and_annotated():
     assert plotting.robust_ylim(ax2) == []      # no spike: the full range stays
 
 
+@functools.cache
 def _bounds_of(key: str) -> set:
     """The coordinates law ``key`` bounds (its registry entry), e.g. {"e3"} for 4.17."""
     from pputils import LAWS
@@ -116,10 +122,8 @@ def _bounds_of(key: str) -> set:
     return set(law.bounds(0.0, prepare(key, (-1.0, -1.0, 0.0), reference=ref).p))
 
 
-@pytest.mark.parametrize("number", NUMBERS)
-def test_a_bounded_coordinate_is_drawn_with_its_bounds(number):
-    """Where the law of a run bounds a coordinate, every time panel of that coordinate draws the bound."""
-    fig, checked = figures.get(number)(), 0
+def _assert_bounds_drawn(number: str, fig) -> None:
+    checked = 0
     for ax in fig.axes:
         drawn = {getattr(ln, "pputils_name", None) for ln in ax.get_lines()}
         for ln in ax.get_lines():

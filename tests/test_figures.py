@@ -111,6 +111,7 @@ def test_widget_errors_are_the_messages():
     assert "gamma(0)" in str(info.value)
 
 
+@pytest.mark.slow
 def test_cli_writes_pngs(tmp_path):
     out = subprocess.run([sys.executable, "-m", "pputils", "figures", "--out", str(tmp_path), "--only", "2.2",
                           "3.10"], capture_output=True, text=True, check=True)

@@ -41,6 +41,7 @@ def test_stored_maps_cover_every_polar_law(stored):
     assert set(stored["maps"]) == set(mc.POLAR)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key,ref", mc.BOUNDED, ids=[_name(k, r) for k, r in mc.BOUNDED])
 def test_recomputed_sample_agrees_with_stored(stored, key, ref):
     s = stored["poses"][_name(key, ref)]

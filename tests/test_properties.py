@@ -25,6 +25,10 @@ CASES = [("2.19", None), ("3.5", None), ("3.9", None), ("3.13c", None), ("3.16c"
 T_FINAL = {"2.19": 4.0, "3.5": 6.0, "3.9": 8.0, "3.13c": 10.0, "3.16c": 3.0}
 T_FINAL_TV = 20.0
 
+#: 2.19 costs most (its steps shrink as xi -> 0): slow
+PARAMS = [pytest.param(k, r, id=f"{k}-{r}" if r else k, marks=[pytest.mark.slow] if k == "2.19" else [])
+          for k, r in CASES]
+
 SETTINGS = settings(max_examples=25, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 
@@ -65,7 +69,7 @@ def _check(key, ref, q0, p):
     assert np.all(rise <= tol), f"V rose by {rise.max():.3g} at t = {res.t[int(np.argmax(rise))]:.3f}"
 
 
-@pytest.mark.parametrize("key,ref", CASES, ids=[f"{k}-{r}" if r else k for k, r in CASES])
+@pytest.mark.parametrize("key,ref", PARAMS)
 def test_bounds_hold_and_V_decreases_default_gains(key, ref):
     @SETTINGS
     @given(q0=poses)
@@ -74,7 +78,7 @@ def test_bounds_hold_and_V_decreases_default_gains(key, ref):
     inner()
 
 
-@pytest.mark.parametrize("key,ref", CASES, ids=[f"{k}-{r}" if r else k for k, r in CASES])
+@pytest.mark.parametrize("key,ref", PARAMS)
 def test_bounds_hold_and_V_decreases_random_gains(key, ref):
     @settings(SETTINGS, max_examples=15)
     @given(q0=poses, p=_gains(key, ref))

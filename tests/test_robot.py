@@ -151,6 +151,7 @@ def test_import_pputils_loads_no_dask():
 DATA = os.path.join(os.path.dirname(__file__), "..", "book", "data", "limits.parquet")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.path.exists(DATA), reason="book/data/limits.parquet not generated")
 def test_stored_limit_studies_recompute():
     """Recompute part of two stored tasks of the limit studies (scripts/limit_studies.py) and compare.

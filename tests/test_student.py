@@ -198,6 +198,7 @@ def test_cli_every_option_has_help_and_the_summary_carries_the_message():
     assert summary["message"].startswith(("at rest at the goal", "stopped at r", "reached t_final"))
 
 
+@pytest.mark.slow
 def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
     """`pytest --nbval-saved-run` (book/conftest.py; what `make test` runs after the book build)
     compares saved outputs with an executed copy, no kernel. A real chapter as the executed copy;
@@ -297,6 +298,7 @@ def test_install_cells_follow_the_repository_setting(tmp_path):
         launch.repository(bad)
 
 
+@pytest.mark.slow
 def test_make_targets_work_from_any_folder(tmp_path):
     """Run from another folder, `make -f .../Makefile` still runs the project's tools on its files:
     the notebooks target reaches scripts/execute_notebooks.py (which lists the book's notebooks

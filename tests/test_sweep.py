@@ -31,6 +31,7 @@ def test_expand_covers_the_grid():
     assert len({t["seed"] for t in tasks}) == len(tasks)
 
 
+@pytest.mark.slow
 def test_local_cluster_equals_serial():
     serial, m1 = sweep.run_sweep(SPEC, serial=True)
     dask, m2 = sweep.run_sweep(SPEC, workers=2, processes=False)
@@ -83,6 +84,7 @@ def test_cli_sweep_with_scheduler(tmp_path, capsys):
     assert cli.main(["sweep", "--out", str(out1)]) == 2  # neither --spec nor --law
 
 
+@pytest.mark.slow
 def test_montecarlo_certification_on_dask_equals_serial():
     """pputils.beyond.sweep.certify (chunks on a local cluster) gives the serial certification exactly."""
     from pputils.verification import montecarlo as mc

@@ -219,6 +219,7 @@ class _Kernel:
         self.km.shutdown_kernel(now=True)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("notebook", sorted(_chapter_explorers()))
 def test_every_explorer_answers_a_slider_in_a_later_cell(notebook):
     setup, explorers = _chapter_explorers()[notebook]

@@ -19,7 +19,7 @@ from ..simulation import SimulationResult
 
 __all__ = ["LABELS", "STYLE", "new_figure", "plot_coords", "plot_inputs", "plot_path", "plot_bound", "plot_barrier",
            "draw_unicycle", "table", "summary", "provenance", "panel", "plot_lyapunov", "same_ylim", "unit_label",
-           "unitless", "robust_ylim", "zoom_inset", "oscillates_near_goal", "place_legends", "legend_overlap",
+           "unitless", "robust_ylim", "zoom_inset", "oscillates_near_goal", "place_legends", "fixed_legends", "legend_overlap",
            "show_crossings", "simulate_to_crossing", "stop_info", "mark_end", "reference_line"]
 
 #: axis labels of the coordinates (mathtext)
@@ -482,6 +482,25 @@ def show_crossings(on: bool = True):
         _SHOW_CROSSINGS.reset(token)
 
 
+_FIXED_LEGENDS = contextvars.ContextVar("pputils_fixed_legends", default=None)
+
+
+@contextlib.contextmanager
+def fixed_legends(outside: "tuple[bool, ...] | None"):
+    """Within the block, :func:`place_legends` draws nothing: the legend of the i-th axes
+    that has one goes outside if ``outside[i]``, else stays where matplotlib puts it
+    (``None``: the usual check). The explorers' frames reuse the choice of their first frame."""
+    token = _FIXED_LEGENDS.set(outside)
+    try:
+        yield
+    finally:
+        _FIXED_LEGENDS.reset(token)
+
+
+def _outside(fig) -> tuple[bool, ...]:
+    return tuple(bool(getattr(ax.get_legend(), "_pp_outside", False)) for ax in fig.axes if ax.get_legend() is not None)
+
+
 def crossings_shown() -> bool:
     """Whether :func:`show_crossings` is on."""
     return _SHOW_CROSSINGS.get()
@@ -665,7 +684,11 @@ def place_legends(fig) -> None:
     after the new layout. Legends already outside stay where they are.
     """
     axes = [ax for ax in fig.axes if ax.get_legend() is not None]
-    if not axes:
+    fixed = _FIXED_LEGENDS.get()
+    if fixed is not None:
+        for ax, out in zip(axes, fixed):
+            if out and not getattr(ax.get_legend(), "_pp_outside", False):
+                _legend_outside(ax, ax.get_legend())
         return
     for _ in range(3):
         fig.draw_without_rendering()
@@ -885,42 +908,63 @@ def live(fig, update) -> "plt.Figure":
     return fig
 
 
+def _fig_texts(fig) -> list:
+    sup = getattr(fig, "_suptitle", None)
+    return [*fig.texts, *([sup] if sup is not None else [])]
+
+
+def frozen_layout(fig, dpi: float = NOTEBOOK_DPI) -> tuple:
+    """The layout of ``fig`` at ``dpi`` (one pass of its layout engine), cropped to its tight box.
+
+    Returns ``((width, height), axes positions, figure-text positions, legends outside)``:
+    inches, fractions of the cropped figure (``None`` for an inset, which follows its
+    parent), and which legends :func:`place_legends` put outside (see :func:`fixed_legends`).
+    :func:`draw_in` gives it to ``fig`` or to another figure of the same function.
+    """
+    fig.set_dpi(dpi)
+    fig.draw_without_rendering()
+    box = fig.get_tightbbox().padded(0.1)
+    W0, H0 = fig.get_size_inches()
+
+    def moved(x, y):   # figure fraction before -> after the crop
+        return (x * W0 - box.x0) / box.width, (y * H0 - box.y0) / box.height
+
+    axes = [None if getattr(ax, "pputils_inset_of", None) is not None else
+            (*moved(p.x0, p.y0), p.width * W0 / box.width, p.height * H0 / box.height)
+            for ax in fig.axes for p in [ax.get_position()]]
+    return (box.width, box.height), axes, [moved(*t.get_position()) for t in _fig_texts(fig)], _outside(fig)
+
+
+def draw_in(fig, layout: tuple, dpi: float = NOTEBOOK_DPI):
+    """Give ``fig`` the size and positions of ``layout`` (:func:`frozen_layout`), no layout
+    engine, and draw its canvas once; returns ``fig``."""
+    size, axes, texts, _ = layout
+    fig.set_layout_engine(None)
+    fig.set_dpi(dpi)
+    fig.set_size_inches(*size)
+    for ax, pos in zip(fig.axes, axes):
+        if pos is not None:
+            ax.set_position(pos)
+    for t, xy in zip(_fig_texts(fig), texts):
+        t.set_position(xy)
+    fig.canvas.draw()
+    return fig
+
+
 def freeze_layout(fig, dpi: float = NOTEBOOK_DPI) -> None:
     """Lay ``fig`` out once for fast re-renders (live explorers).
 
     Every legend goes outside its axes (so no legend can cover data, whatever the values),
-    the figure gets its display resolution and is resized to its tight box (the provenance
-    line included), and the layout is kept: no layout engine, and titles and axis labels
-    stay where this layout put them (matplotlib would otherwise measure every tick label
-    again on each draw). Render with :func:`render_live`.
+    the figure is cropped to its tight box (the provenance line included) at ``dpi``
+    (:func:`frozen_layout`), and the layout is kept: no layout engine, and titles and axis
+    labels stay where this layout put them (matplotlib would otherwise measure every tick
+    label again on each draw); its canvas is drawn.
     """
-    from matplotlib.transforms import Bbox
-
     for ax in fig.axes:
         leg = ax.get_legend()
         if leg is not None and not getattr(leg, "_pp_outside", False):
             _legend_outside(ax, leg)
-    fig.set_dpi(dpi)
-    fig.draw_without_rendering()
-    box = fig.get_tightbbox().padded(0.08)
-    W0, H0 = fig.get_size_inches()
-    fig.set_layout_engine("none")
-    W, H = box.width, box.height
-
-    def moved(x, y):   # figure fraction before -> after the resize
-        return (x * W0 - box.x0) / W, (y * H0 - box.y0) / H
-
-    for ax in fig.axes:
-        if getattr(ax, "pputils_inset_of", None) is not None:
-            continue   # insets follow their parent axes
-        p = ax.get_position()
-        (x0, y0), (x1, y1) = moved(p.x0, p.y0), moved(p.x1, p.y1)
-        ax.set_position(Bbox([[x0, y0], [x1, y1]]))
-    for t in [*fig.texts, *([fig._suptitle] if getattr(fig, "_suptitle", None) is not None else [])]:
-        x, y = t.get_position()
-        t.set_position(moved(x, y))
-    fig.set_size_inches(W, H)
-    fig.canvas.draw()
+    draw_in(fig, frozen_layout(fig, dpi), dpi)
     for ax in fig.axes:
         ax._autotitlepos = False                # keep the title where it is
         ax.xaxis._autolabelpos = False          # and the axis labels
@@ -942,12 +986,11 @@ def detach(fig) -> "plt.Figure":
 
 
 def render_live(fig) -> bytes:
-    """PNG of a frozen figure (:func:`freeze_layout`): one draw of its canvas, no layout pass."""
+    """PNG of the drawn canvas of ``fig`` (fast to encode; a live explorer's image)."""
     import io
 
     from PIL import Image
 
-    fig.canvas.draw()
     w, h = fig.canvas.get_width_height()
     img = Image.frombuffer("RGBA", (w, h), fig.canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert("RGB")
     buf = io.BytesIO()

@@ -13,7 +13,8 @@ Frames
     written by the kernel into :data:`FRAMES_ENV`, set by the Sphinx extension) and the page
     fetches a frame only when it is shown, so a page stays light however many frames its
     explorers have. Outside the build (no :data:`FRAMES_ENV`) they are inlined as base64.
-    Frames are drawn at twice the CSS pixel size (crisp on high-density screens). A
+    Frames are drawn at twice the CSS pixel size (crisp on high-density screens), each in the
+    layout of the default frame when its texts fit it (one draw, no layout pass: :func:`draw`). A
     combination that crosses a performance bound shows the run up to the crossing, marked
     (:func:`pputils.figures.plotting.show_crossings`); an infeasible one shows its message.
 Determinism
@@ -38,14 +39,14 @@ import itertools
 import json
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import matplotlib.pyplot as plt
 
 from ..simulation import SimulationError
 
-__all__ = ["STATIC_ENV", "FRAMES_ENV", "static_mode", "Frame", "StaticExplorer", "build", "render_png", "setup"]
+__all__ = ["STATIC_ENV", "FRAMES_ENV", "static_mode", "Frame", "StaticExplorer", "build", "setup"]
 
 #: environment variable that turns the static explorer on (any value but "" and "0")
 STATIC_ENV = "PPUTILS_STATIC"
@@ -73,46 +74,6 @@ def static_mode() -> bool:
     return os.environ.get(STATIC_ENV, "") not in ("", "0")
 
 
-def render_png(fig: "plt.Figure", dpi: int = DPI, colors: int = COLORS) -> bytes:
-    """The figure as PNG bytes, tight bounding box, palette of ``colors`` colours, no metadata.
-
-    The tight box keeps the provenance line that :func:`pputils.figures.plotting.provenance`
-    writes under the axes.
-    """
-    from PIL import Image  # a dependency of matplotlib
-
-    buf = io.BytesIO()
-    # one layout pass, reused: the tight box of the laid-out figure, then no layout engine while
-    # rendering (bbox_inches="tight", or any engine, even "none", makes savefig draw twice)
-    if _changed_since_drawn(fig):
-        fig.draw_without_rendering()
-    box = fig.get_tightbbox().padded(0.1)
-    engine = fig.get_layout_engine()
-    fig.set_layout_engine(None)
-    try:
-        fig.savefig(buf, format="png", dpi=dpi, bbox_inches=box, metadata={"Software": None})
-    finally:
-        if engine is not None:
-            fig.set_layout_engine(engine)
-    img = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
-    out = io.BytesIO()
-    img.quantize(colors=colors, method=Image.Quantize.FASTOCTREE).save(out, format="png", compress_level=7)
-    return out.getvalue()
-
-
-def _changed_since_drawn(fig) -> bool:
-    """Whether an artist of ``fig`` changed after its last draw. Arrow annotations and empty texts
-    do not count: a draw leaves them stale (it places the arrow, or skips the text and its position)."""
-    from matplotlib.text import Annotation, Text
-
-    def dirty(artist) -> bool:
-        if not artist.stale or isinstance(artist, Annotation) or isinstance(artist, Text) and not artist.get_text():
-            return False
-        kids = [c for c in artist.get_children() if c.stale]
-        return not kids or any(dirty(c) for c in kids)
-    return dirty(fig)       # a figure never drawn is stale down to its leaves
-
-
 def _label(value: Any) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
@@ -127,6 +88,7 @@ class Frame:
     provenance: str = ""          # fig.pputils_provenance, or the call with its values
     note: str = ""                # e.g. "gamma reached its bound at t = 1.2 s: run stopped"
     size: tuple = ()              # (width, height) of the PNG in pixels
+    layout: tuple | None = field(default=None, repr=False, compare=False)   # its own layout, if it made one
 
 
 def _key(key: tuple) -> str:
@@ -262,18 +224,48 @@ def _stop_note(fig) -> str:
     return sup.get_text() if sup is not None and sup.get_color() == "#c00000" else ""
 
 
-def _frame(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: int,
-           folder: str | None = None, key: tuple = ()) -> Frame:
-    from ..figures.plotting import show_crossings
+def draw(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: float,
+         layout: tuple | None = None) -> tuple["plt.Figure", tuple]:
+    """``figure(**values, **fixed)``, out of pyplot, drawn once at ``dpi``; returns it and its layout.
 
+    Given the ``layout`` that ``draw`` returned for an earlier figure of the same function,
+    the figure is drawn in it with no layout pass and its legends where that figure has
+    them, about half the cost; a figure that would not fit it (wider tick labels, a legend
+    on its data: :func:`_fits`) is laid out anew (:func:`lay_out`).
+    """
+    from ..figures.plotting import detach, draw_in, fixed_legends, show_crossings
+
+    with show_crossings(), fixed_legends(layout and layout[3]):
+        fig = detach(figure(**values, **fixed))
+    if layout is not None:
+        if _fits(draw_in(fig, layout, dpi)):
+            return fig, layout
+        plt.close(fig)                       # rebuilt, with its own legend check
+        with show_crossings():
+            fig = detach(figure(**values, **fixed))
+    return fig, lay_out(fig, dpi)
+
+
+def lay_out(fig: "plt.Figure", dpi: float) -> tuple:
+    """Lay ``fig`` out once at ``dpi`` and draw it; returns the layout :func:`draw` reuses
+    (:func:`pputils.figures.plotting.frozen_layout`)."""
+    from ..figures.plotting import draw_in, frozen_layout
+
+    layout = frozen_layout(fig, dpi)
+    draw_in(fig, layout, dpi)
+    return layout
+
+
+def _frame(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: int,
+           folder: str | None = None, key: tuple = (), layout: tuple | None = None) -> Frame:
+    """One frame: the figure for ``values`` drawn by :func:`draw`, in ``layout`` when it fits."""
     call = ", ".join(f"{k}={_label(v)}" for k, v in values.items())
     try:
-        with show_crossings():
-            fig = figure(**values, **fixed)
+        fig, used = draw(figure, values, fixed, dpi, layout)
     except INFEASIBLE as exc:
         return Frame(values, error=f"{type(exc).__name__}: {exc}", provenance=call)
     try:
-        png = render_png(fig, dpi)
+        png = _png(fig, colors=COLORS)
         size = _png_size(png)
         if folder is None:
             src = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
@@ -285,40 +277,91 @@ def _frame(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: 
                 fh.write(png)
             os.replace(tmp, path)
         return Frame(values, src=src, provenance=getattr(fig, "pputils_provenance", call), note=_stop_note(fig),
-                     size=size)
+                     size=size, layout=None if used is layout else used)
     finally:
         plt.close(fig)
+
+
+def _boxes(fig: "plt.Figure") -> list:
+    """Pixel boxes of the axes of the drawn ``fig`` with their ticks, labels, titles and legends
+    (insets are inside their parent's)."""
+    r = fig.canvas.get_renderer()
+    return [ax.get_tightbbox(r) for ax in fig.axes if getattr(ax, "pputils_inset_of", None) is None]
+
+
+def _fits(fig: "plt.Figure") -> bool:
+    """Whether the drawn ``fig`` fits its canvas: its axes (with their ticks, labels, titles and
+    legends) and figure texts inside it, no two of them overlapping, and no legend on the data."""
+    from matplotlib.transforms import Bbox
+
+    from ..figures.plotting import legend_overlap
+
+    r = fig.canvas.get_renderer()
+    w, h = fig.canvas.get_width_height()
+    canvas = Bbox([[-0.5, -0.5], [w + 0.5, h + 0.5]])
+    boxes = _boxes(fig) + [t.get_window_extent(r) for t in [*fig.texts, *filter(None, [getattr(fig, "_suptitle", None)])]
+                           if t.get_visible() and t.get_text()]
+    return all(canvas.x0 <= b.x0 and b.x1 <= canvas.x1 and canvas.y0 <= b.y0 and b.y1 <= canvas.y1 for b in boxes) \
+        and not any(min(a.x1, b.x1) - max(a.x0, b.x0) > 1 and min(a.y1, b.y1) - max(a.y0, b.y0) > 1
+                    for i, a in enumerate(boxes) for b in boxes[i + 1:]) \
+        and all(legend_overlap(ax) == 0 for ax in fig.axes)
+
+
+def _png(fig: "plt.Figure", colors: int = COLORS) -> bytes:
+    """The drawn canvas of ``fig`` as a PNG of ``colors`` colours, no metadata."""
+    from PIL import Image  # a dependency of matplotlib
+
+    w, h = fig.canvas.get_width_height()
+    img = Image.frombuffer("RGBA", (w, h), fig.canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert("RGB")
+    out = io.BytesIO()
+    img.quantize(colors=colors, method=Image.Quantize.FASTOCTREE).save(out, format="png", compress_level=7)
+    return out.getvalue()
 
 
 #: environment variable: number of processes that render frames (default: min(2, cores))
 JOBS_ENV = "PPUTILS_EXPLORER_JOBS"
 
 
-def _frame_job(job: tuple) -> Frame:
-    return _frame(*job)
+#: frames drawn in a row by one process; a frame that needs a layout of its own passes it on
+CHUNK = 4
+
+
+def _frame_chunk(chunk: tuple) -> list:
+    jobs, layout = chunk
+    frames = []
+    for job in jobs:
+        frames.append(_frame(*job, layout))
+        layout = frames[-1].layout or layout
+    return frames
 
 
 def _render_all(jobs: list) -> list:
     """The frames of ``jobs``, in order; on two processes when there are enough of them.
 
-    The book build executes one notebook at a time, so the second core of a 2-core
-    machine would be idle: frames are rendered by forked workers (same results, any order).
-    Falls back to one process when the figure cannot be pickled or fork is unavailable.
+    The first job is drawn here first. The others are drawn in runs of :data:`CHUNK`, each
+    starting from the first frame's layout; a frame that does not fit the layout it is given
+    lays itself out and hands that layout to the rest of its run (:func:`draw`). The runs are
+    the same however many processes draw them, so the frames are too. The book build
+    executes two notebooks at a time, and the runs of one explorer go to forked workers
+    (``PPUTILS_EXPLORER_JOBS``, default 2); one process when the figure cannot be pickled
+    or fork is unavailable.
     """
     import multiprocessing
     import pickle
     from concurrent.futures import ProcessPoolExecutor
 
+    first = _frame(*jobs[0])
+    chunks = [(jobs[i:i + CHUNK], first.layout) for i in range(1, len(jobs), CHUNK)]
     n = int(os.environ.get(JOBS_ENV, "0") or 0) or min(2, os.cpu_count() or 1)
-    if n > 1 and len(jobs) >= 8 and "fork" in multiprocessing.get_all_start_methods():
+    if n > 1 and len(chunks) >= 2 and "fork" in multiprocessing.get_all_start_methods():
         try:
-            pickle.dumps(jobs[0])
+            pickle.dumps(chunks[0])
         except Exception:  # a lambda or closure: render here
             n = 1
         if n > 1:
             with ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("fork")) as pool:
-                return list(pool.map(_frame_job, jobs, chunksize=max(1, len(jobs) // (4 * n))))
-    return [_frame_job(job) for job in jobs]
+                return [first, *itertools.chain.from_iterable(pool.map(_frame_chunk, chunks))]
+    return [first, *itertools.chain.from_iterable(map(_frame_chunk, chunks))]
 
 
 def _png_size(png: bytes) -> tuple[int, int]:
@@ -396,9 +439,11 @@ def build(figure: Callable[..., "plt.Figure"], static: dict, defaults: dict | No
         os.makedirs(folder, exist_ok=True)
 
     keys = list(itertools.product(*(range(len(v)) for v in values)))
+    keys.remove(start)   # the default frame first: its layout is the others'
+    keys.insert(0, start)
     jobs = [(figure, {p: values[i][k] for i, (p, k) in enumerate(zip(params, key))}, fixed, dpi, folder, key)
             for key in keys]
-    frames = dict(zip(keys, _render_all(jobs)))
+    frames = dict(sorted(zip(keys, _render_all(jobs))))
     return StaticExplorer(name=str(number or name), title=title, params=tuple(params), values=tuple(values),
                           defaults=start, mode="grid", frames=frames, uid=uid,
                           folder=None if folder is None else uid)

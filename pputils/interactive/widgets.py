@@ -6,7 +6,8 @@ the ``ValueError`` (or simulation error) message in the widget instead of a trac
 hides the figure of the previous values; a run that crosses a bound is drawn up to the
 crossing, marked. A figure that can be updated in place (``fig.pputils_update``, e.g. Fig
 3.10) is kept: a slider move updates its curves and renders it again in its fixed layout,
-without building a new figure (about 4 times faster).
+without building a new figure (about 4 times faster); any other figure is built anew and
+drawn in the layout of the previous one when it fits (no layout pass).
 
 On the static site there is no kernel to run the callbacks, so when
 :func:`pputils.interactive.explorer.static_mode` is on (the book build) :func:`explore` shows a
@@ -227,20 +228,26 @@ def explore(figure: Callable[..., "plt.Figure"], fixed: dict | None = None, stat
     widgets = {name: _make(name, spec) for name, spec in controls.items()}
     image = W.Image(format="png", layout=W.Layout(max_width="100%", height="auto"))
     error = W.HTML(value="")
-    state: dict = {"fig": None}
+    state: dict = {"fig": None, "layout": None}
 
     def redraw(_=None):
         values = {name: w.value for name, w in widgets.items()}
         fig = state["fig"]
         try:
-            with show_crossings():
-                if fig is not None and hasattr(fig, "pputils_update"):
+            if fig is not None:
+                with show_crossings():
                     fig.pputils_update(**values, **fixed)     # same figure, new data: no new layout
-                else:
+                fig.canvas.draw()
+            elif state["layout"] is not None:   # a new figure, in the last one's layout when it fits
+                fig, state["layout"] = explorer.draw(figure, values, fixed, LIVE_DPI, state["layout"])
+            else:
+                with show_crossings():
                     fig = detach(figure(**values, **fixed))
-                    if hasattr(fig, "pputils_update"):
-                        freeze_layout(fig, LIVE_DPI)
-                        state["fig"] = fig
+                if hasattr(fig, "pputils_update"):
+                    freeze_layout(fig, LIVE_DPI)             # kept, and updated in place
+                    state["fig"] = fig
+                else:
+                    state["layout"] = explorer.lay_out(fig, LIVE_DPI)
             png = render_live(fig)
         except Exception as exc:                           # every error is shown here, none swallowed
             state["fig"] = None                            # may be half updated: rebuilt next time
