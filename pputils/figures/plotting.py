@@ -684,6 +684,8 @@ def place_legends(fig) -> None:
     after the new layout. Legends already outside stay where they are.
     """
     axes = [ax for ax in fig.axes if ax.get_legend() is not None]
+    if not axes:
+        return
     fixed = _FIXED_LEGENDS.get()
     if fixed is not None:
         for ax, out in zip(axes, fixed):
@@ -784,8 +786,12 @@ def overlapping_texts(fig, pad: float = 1.0) -> list[tuple[str, str]]:
             own |= {id(t) for t in [*ax.get_legend().get_texts(), ax.get_legend().get_title()]}
     boxes = [(t.get_text(), t.get_window_extent()) for t in fig.findobj(Text)
              if t.get_visible() and t.get_text().strip() and id(t) not in own]
-    return [(a[:30], b[:30]) for i, (a, p) in enumerate(boxes) for b, q in boxes[i + 1:]
-            if min(p.x1, q.x1) - max(p.x0, q.x0) > pad and min(p.y1, q.y1) - max(p.y0, q.y0) > pad]
+    return [(a[:30], b[:30]) for i, (a, p) in enumerate(boxes) for b, q in boxes[i + 1:] if _overlap(p, q, pad)]
+
+
+def _overlap(p, q, pad: float = 1.0) -> bool:
+    """Whether boxes ``p`` and ``q`` overlap by more than ``pad`` px both ways."""
+    return min(p.x1, q.x1) - max(p.x0, q.x0) > pad and min(p.y1, q.y1) - max(p.y0, q.y0) > pad
 
 
 def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
@@ -951,6 +957,22 @@ def draw_in(fig, layout: tuple, dpi: float = NOTEBOOK_DPI):
     return fig
 
 
+def fits(fig) -> bool:
+    """Whether the drawn ``fig`` fits its canvas (after :func:`draw_in`): its axes, with their
+    ticks, labels, titles and legends, and its figure texts inside it, no two of them
+    overlapping, and no legend on the data (:func:`legend_overlap`)."""
+    from matplotlib.transforms import Bbox
+
+    r = fig.canvas.get_renderer()
+    w, h = fig.canvas.get_width_height()
+    canvas = Bbox([[-0.5, -0.5], [w + 0.5, h + 0.5]])
+    boxes = [ax.get_tightbbox(r) for ax in fig.axes if getattr(ax, "pputils_inset_of", None) is None]  # insets: in theirs
+    boxes += [t.get_window_extent(r) for t in _fig_texts(fig) if t.get_visible() and t.get_text()]
+    return all(canvas.x0 <= b.x0 and b.x1 <= canvas.x1 and canvas.y0 <= b.y0 and b.y1 <= canvas.y1 for b in boxes) \
+        and not any(_overlap(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:]) \
+        and all(legend_overlap(ax) == 0 for ax in fig.axes)
+
+
 def freeze_layout(fig, dpi: float = NOTEBOOK_DPI) -> None:
     """Lay ``fig`` out once for fast re-renders (live explorers).
 
@@ -985,8 +1007,9 @@ def detach(fig) -> "plt.Figure":
     return fig
 
 
-def render_live(fig) -> bytes:
-    """PNG of the drawn canvas of ``fig`` (fast to encode; a live explorer's image)."""
+def render_live(fig, colors: int | None = None) -> bytes:
+    """PNG of the drawn canvas of ``fig``, no metadata: fast to encode (a live explorer's image),
+    or reduced to a palette of ``colors`` colours and compressed harder (a static frame)."""
     import io
 
     from PIL import Image
@@ -994,5 +1017,8 @@ def render_live(fig) -> bytes:
     w, h = fig.canvas.get_width_height()
     img = Image.frombuffer("RGBA", (w, h), fig.canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert("RGB")
     buf = io.BytesIO()
-    img.save(buf, format="png", compress_level=1)
+    if colors is None:
+        img.save(buf, format="png", compress_level=1)
+    else:
+        img.quantize(colors=colors, method=Image.Quantize.FASTOCTREE).save(buf, format="png", compress_level=7)
     return buf.getvalue()

@@ -34,7 +34,6 @@ from __future__ import annotations
 import base64
 import hashlib
 import html
-import io
 import itertools
 import json
 import os
@@ -231,14 +230,14 @@ def draw(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: fl
     Given the ``layout`` that ``draw`` returned for an earlier figure of the same function,
     the figure is drawn in it with no layout pass and its legends where that figure has
     them, about half the cost; a figure that would not fit it (wider tick labels, a legend
-    on its data: :func:`_fits`) is laid out anew (:func:`lay_out`).
+    on its data: :func:`pputils.figures.plotting.fits`) is laid out anew (:func:`lay_out`).
     """
-    from ..figures.plotting import detach, draw_in, fixed_legends, show_crossings
+    from ..figures.plotting import detach, draw_in, fits, fixed_legends, show_crossings
 
     with show_crossings(), fixed_legends(layout and layout[3]):
         fig = detach(figure(**values, **fixed))
     if layout is not None:
-        if _fits(draw_in(fig, layout, dpi)):
+        if fits(draw_in(fig, layout, dpi)):
             return fig, layout
         plt.close(fig)                       # rebuilt, with its own legend check
         with show_crossings():
@@ -259,13 +258,15 @@ def lay_out(fig: "plt.Figure", dpi: float) -> tuple:
 def _frame(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: int,
            folder: str | None = None, key: tuple = (), layout: tuple | None = None) -> Frame:
     """One frame: the figure for ``values`` drawn by :func:`draw`, in ``layout`` when it fits."""
+    from ..figures.plotting import render_live
+
     call = ", ".join(f"{k}={_label(v)}" for k, v in values.items())
     try:
         fig, used = draw(figure, values, fixed, dpi, layout)
     except INFEASIBLE as exc:
         return Frame(values, error=f"{type(exc).__name__}: {exc}", provenance=call)
     try:
-        png = _png(fig, colors=COLORS)
+        png = render_live(fig, COLORS)
         size = _png_size(png)
         if folder is None:
             src = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
@@ -280,42 +281,6 @@ def _frame(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: 
                      size=size, layout=None if used is layout else used)
     finally:
         plt.close(fig)
-
-
-def _boxes(fig: "plt.Figure") -> list:
-    """Pixel boxes of the axes of the drawn ``fig`` with their ticks, labels, titles and legends
-    (insets are inside their parent's)."""
-    r = fig.canvas.get_renderer()
-    return [ax.get_tightbbox(r) for ax in fig.axes if getattr(ax, "pputils_inset_of", None) is None]
-
-
-def _fits(fig: "plt.Figure") -> bool:
-    """Whether the drawn ``fig`` fits its canvas: its axes (with their ticks, labels, titles and
-    legends) and figure texts inside it, no two of them overlapping, and no legend on the data."""
-    from matplotlib.transforms import Bbox
-
-    from ..figures.plotting import legend_overlap
-
-    r = fig.canvas.get_renderer()
-    w, h = fig.canvas.get_width_height()
-    canvas = Bbox([[-0.5, -0.5], [w + 0.5, h + 0.5]])
-    boxes = _boxes(fig) + [t.get_window_extent(r) for t in [*fig.texts, *filter(None, [getattr(fig, "_suptitle", None)])]
-                           if t.get_visible() and t.get_text()]
-    return all(canvas.x0 <= b.x0 and b.x1 <= canvas.x1 and canvas.y0 <= b.y0 and b.y1 <= canvas.y1 for b in boxes) \
-        and not any(min(a.x1, b.x1) - max(a.x0, b.x0) > 1 and min(a.y1, b.y1) - max(a.y0, b.y0) > 1
-                    for i, a in enumerate(boxes) for b in boxes[i + 1:]) \
-        and all(legend_overlap(ax) == 0 for ax in fig.axes)
-
-
-def _png(fig: "plt.Figure", colors: int = COLORS) -> bytes:
-    """The drawn canvas of ``fig`` as a PNG of ``colors`` colours, no metadata."""
-    from PIL import Image  # a dependency of matplotlib
-
-    w, h = fig.canvas.get_width_height()
-    img = Image.frombuffer("RGBA", (w, h), fig.canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert("RGB")
-    out = io.BytesIO()
-    img.quantize(colors=colors, method=Image.Quantize.FASTOCTREE).save(out, format="png", compress_level=7)
-    return out.getvalue()
 
 
 #: environment variable: number of processes that render frames (default: min(2, cores))
