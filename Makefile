@@ -16,7 +16,7 @@ venv: $(VENV)/.stamp
 # (Re)install when requirements.txt or pyproject.toml change.
 $(VENV)/.stamp: $(ROOT)/requirements.txt $(ROOT)/pyproject.toml
 	test -x $(BIN)/python || python3 -m venv $(VENV)
-	$(BIN)/pip install --disable-pip-version-check -q -r $(ROOT)/requirements.txt
+	$(BIN)/pip install --disable-pip-version-check --no-compile -q -r $(ROOT)/requirements.txt
 	$(BIN)/pip install --disable-pip-version-check -q -e $(ROOT)
 	touch $@
 
@@ -40,9 +40,11 @@ pdf: venv assets
 browser: venv
 	bash $(ROOT)/scripts/browser.sh
 
-# Unit tests and doctests, book build (executes every notebook once), saved notebook outputs
-# compared with that run (nbval), PDF, browser suite; a table of stage times at the end.
-test: venv assets
+# Book build (executes every notebook once), saved notebook outputs compared with that run
+# (nbval), PDF, browser suite, and beside the last three the unit tests and doctests; a table of
+# stage times at the end. The environment and the npm assets are installed side by side first.
+test:
+	$(MAKE) --no-print-directory -f $(ROOT)/Makefile -j2 venv assets
 	bash $(ROOT)/scripts/test.sh
 
 # The edit-run loop: unit tests and doctests only, on 2 processes (a few minutes).

@@ -21,17 +21,6 @@ def test_every_figure_of_chapters_4_and_5_is_registered():
     assert not missing
 
 
-@pytest.mark.parametrize("number", ["4.1", "4.2", "4.16", "5.2", "5.3"])
-def test_figure_functions_return_figures_with_provenance(number):
-    fig = figures.get(number)()
-    try:
-        assert isinstance(fig, plt.Figure)
-        if number not in ("5.2",):
-            assert "pputils" in fig.pputils_provenance
-    finally:
-        plt.close(fig)
-
-
 def test_behaviour_figure_has_five_panels_and_compact_three():
     fig = figures_tv.fig_4_1()
     titles = [a.get_title()[:3] for a in fig.axes]

@@ -31,13 +31,32 @@ def _close():
     plt.close("all")
 
 
+#: figures of chapters 2-3 -> number of panels (axes with data; a diagram counts as one)
+PANELS = {"2.1": 1, "2.2": 1, "2.3": 3, "3.1": 1, "3.2": 3, "3.3": 4, "3.4": 1, "3.5": 4, "3.6": 3, "3.7": 1,
+          "3.8": 3, "3.9": 2, "3.10": 3, "3.11": 3, "3.12": 2, "3.8c": 3, "3.10c": 3}
+#: figures without a provenance line: the ROS graphs of chapter 5 (drawn nodes and topics)
+UNSOURCED = {"5.1", "5.2"}
+
+
+def test_every_chapter_2_3_figure_is_registered():
+    assert set(PANELS) <= set(NUMBERS)
+
+
 @pytest.mark.parametrize("number", NUMBERS)
 def test_figure_is_readable_and_draws_the_bounds_of_its_bounded_coordinates(number):
-    """Readable (see the module docstring); and where the law of a run bounds a coordinate,
-    every time panel of that coordinate draws the bound (one build of the figure for both)."""
+    """Readable (see the module docstring); where the law of a run bounds a coordinate, every
+    time panel of that coordinate draws the bound; a provenance line under the figure; the
+    panels of chapters 2-3 counted and lettered in order (one build of the figure for all)."""
     fig = figures.get(number)()
     assert plotting.readability_problems(fig) == []
     _assert_bounds_drawn(number, fig)
+    if number not in UNSOURCED:
+        assert fig.pputils_provenance.startswith("pputils ")
+        assert any(t.get_gid() == "pp-provenance" and t.get_text() for t in fig.texts), f"Fig {number}: no provenance line"
+    if number in PANELS:
+        assert len(fig.axes) == PANELS[number]
+        if PANELS[number] > 1:
+            assert [ax.get_title(loc="left")[:3] for ax in fig.axes] == [f"({chr(97 + i)})" for i in range(PANELS[number])]
 
 
 def test_check_catches_a_legend_on_the_data_and_a_missing_unit():

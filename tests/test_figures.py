@@ -17,34 +17,10 @@ import pytest  # noqa: E402
 from pputils import figures  # noqa: E402
 from pputils.simulation import SimulationError  # noqa: E402
 
-#: thesis figure -> number of panels (axes with data); diagrams count as one
-PANELS = {"2.1": 1, "2.2": 1, "2.3": 3, "3.1": 1, "3.2": 3, "3.3": 4, "3.4": 1, "3.5": 4, "3.6": 3, "3.7": 1,
-          "3.8": 3, "3.9": 2, "3.10": 3, "3.11": 3, "3.12": 2}
-EXTRA_PANELS = {"3.8c": 3, "3.10c": 3}
-
-
 @pytest.fixture(autouse=True)
 def _close_figures():
     yield
     plt.close("all")
-
-
-def test_every_chapter_2_3_figure_is_registered():
-    figures._load_all()
-    assert set(PANELS) <= set(figures.FIGURES)
-    assert set(EXTRA_PANELS) <= set(figures.EXTRAS)
-
-
-@pytest.mark.parametrize("number", [*PANELS, *EXTRA_PANELS])
-def test_figure_builds_with_panels_and_provenance(number):
-    fig = figures.get(number)()
-    expected = PANELS.get(number, EXTRA_PANELS.get(number))
-    assert len(fig.axes) == expected
-    assert fig.pputils_provenance.startswith("pputils ")
-    assert any(t.get_text().startswith("pputils ") for t in fig.texts)
-    if expected > 1:  # lettered panels, in order
-        letters = [ax.get_title(loc="left")[:3] for ax in fig.axes]
-        assert letters == [f"({chr(97 + i)})" for i in range(expected)]
 
 
 def test_provenance_names_the_law_and_settings():

@@ -953,8 +953,13 @@ def draw_in(fig, layout: tuple, dpi: float = NOTEBOOK_DPI):
             ax.set_position(pos)
     for t, xy in zip(_fig_texts(fig), texts):
         t.set_position(xy)
+    renderer = fig.canvas.get_renderer()    # one mathtext parser for every figure drawn here: each
+    renderer.mathtext_parser = _MATHTEXT.setdefault("parser", renderer.mathtext_parser)  # parses a label once
     fig.canvas.draw()
     return fig
+
+
+_MATHTEXT: dict = {}
 
 
 def fits(fig) -> bool:
