@@ -239,7 +239,7 @@ def custom_law(control: Callable, *, family: str = "polar", params: Mapping[str,
             p = args[-1]
             out = fn(*args[:-1], p if isinstance(p, Params) and p.hint else Params(p, key, _HINT))
             return tuple(out) if pair and isinstance(out, (list, np.ndarray)) and len(out) == 2 else out
-        call.__name__, call.__doc__ = getattr(fn, "__name__", "your function"), fn.__doc__
+        call.__name__, call.__doc__, call.__wrapped__ = getattr(fn, "__name__", "your function"), fn.__doc__, fn
         return pointwise(call)
 
     law = Law(key, title, family, with_params(control, pair=True), with_params(lyapunov) if lyapunov else _zero,
