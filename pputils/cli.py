@@ -1,7 +1,8 @@
 """Command line: ``python -m pputils simulate LAW --q0 X Y THETA ...`` and ``python -m pputils figures --out DIR``.
 
 ``python -m pputils laws`` lists the laws; ``python -m pputils params LAW [--q0 X Y THETA]``
-prints a law's parameters with their defaults for that start, meanings and equations.
+prints a law's parameters with their defaults for that start, meanings and equations;
+``python -m pputils check LAW`` (a key or ``FILE.py:NAME``) the book's verification of a law.
 
 Bad input exits with status 2 and one line on stderr (no traceback); a simulation that
 crosses a bound or cannot continue exits with status 1 and one line on stderr. Negative
@@ -162,7 +163,50 @@ def build_parser() -> argparse.ArgumentParser:
     fig.add_argument("--only", nargs="*", metavar="FIG", help="figure numbers, e.g. 3.10 4.1")
     _add_discovery(sub)
     _add_sweep_parser(sub)
+    chk = sub.add_parser("check", help="the book's verification of a law: Lyapunov claim, bounds, convergence (JSON; "
+                                       "exit status 1 when the law fails a check)")
+    chk.add_argument("law", help=f"law key ({', '.join(LAWS)}) or FILE.py:NAME, a custom_law in a file of yours")
+    chk.add_argument("--states", type=int, default=None, help="sampled states of the Lyapunov check (default 2000)")
+    chk.add_argument("--starts", type=int, default=None, help="sampled starts of the bounds and convergence (default 200)")
+    chk.add_argument("--seed", type=int, default=None, help="seed of the states and starts")
+    chk.add_argument("--reference", choices=("heating", "oscillator"), help="generator of a chapter-4 law")
     return parser
+
+
+def load_law(text: str):
+    """The law of ``text``: a registry key, or ``path/to/file.py:name``, a :func:`pputils.custom_law` there.
+
+    Parameters
+    ----------
+    text : str
+        ``"3.16"`` or ``"my_laws.py:law"`` (the file is run as a module, the attribute read).
+
+    Returns
+    -------
+    str or Law
+        The key, or the file's law.
+
+    Raises
+    ------
+    ValueError
+        A missing file or attribute, or an attribute that is not a law.
+    """
+    path, sep, name = text.strip().rpartition(":")
+    if not sep or not path.endswith(".py"):
+        return text.strip()
+    import importlib.util
+    import os
+    from .registry import Law
+    if not os.path.isfile(path):
+        raise ValueError(f"no file {path!r} (FILE.py:NAME names a custom_law in a Python file)")
+    spec = importlib.util.spec_from_file_location(f"_pputils_check_{os.path.basename(path)[:-3]}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    law = getattr(module, name, None)
+    if not isinstance(law, Law):
+        raise ValueError(f"{path} has no law named {name!r} (a module attribute made by pputils.custom_law); "
+                         f"got {law!r:.80}")
+    return law
 
 
 def _add_discovery(sub) -> None:
@@ -395,6 +439,18 @@ def _run(args, caught: list) -> int:
         return _params_command(args)
     if args.command == "sweep":
         return _sweep_main(args)
+    if args.command == "check":
+        from .verification.check import check  # sympy only when needed
+        given = {k: v for k, v in (("n_states", args.states), ("n_starts", args.starts), ("seed", args.seed))
+                 if v is not None}
+        try:
+            report = check(load_law(args.law), reference=args.reference, **given)
+        except ValueError as exc:
+            return _fail(f"error: {exc}", 2)
+        except SimulationError as exc:
+            return _fail(f"simulation error: {exc}", 1)
+        _print_json(report.to_dict(), caught)
+        return 0 if report.passed else 1
     if args.command == "figures":
         from . import figures  # matplotlib only when needed
         try:

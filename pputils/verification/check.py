@@ -122,11 +122,11 @@ def _text(kind: str, d: dict | None) -> list[str]:
         if d["held"]:
             return [head]
         return [head.replace("CROSSED on", f"CROSSED from {d['crossed']:,} of")] + \
-            [f"start {q} crossed {c}" for q, c in d["counterexamples"]]
+            [f"start {c['q0']} crossed {', '.join(c['crossed'])}" for c in d["counterexamples"]]
     head = f"{d['settled']:,} of {d['starts']:,} starts settle within {d['horizon']:g} s" + \
         (f" (median {_fmt(d['median_settling_time'])} s, largest final error {_fmt(d['largest_final_error'])})"
          if d["settled"] else "")
-    return [head] + [f"start {q} does not settle (final error {_fmt(e)})" for q, e in d["not_settled"]]
+    return [head] + [f"start {c['q0']} does not settle (final error {_fmt(c['final_error'])})" for c in d["not_settled"]]
 
 
 def check(law, *, n_states: int = N_STATES, n_starts: int = N_STARTS, seed: int = sym.SEED,
@@ -295,7 +295,7 @@ def _own_claim(L, reference, n: int, seed: int) -> dict:
         r, g, d = x["r"][i], x["gamma"][i], x["delta"][i]
         state["q0"] = [mc.rounded(-r * math.cos(d), 6), mc.rounded(-r * math.sin(d), 6), mc.rounded(d - g, 6)]
     big = vdot[i] if worst == "V' > 0" else vdot[i] - claim[i]
-    return {"method": method, "states": n, "claim": has_claim, "holds": holds,
+    return {"method": method, "states": n, "claim": "vdot_claim" if has_claim else None, "holds": holds,
             "claim_zero_by_sympy": None if traced is None or not has_claim else bool(traced[2]),
             "violated": None if holds else worst, "largest_violation": None if holds else mc.rounded(big, 6),
             "largest_vdot": mc.rounded(np.max(vdot[finite]), 6) if finite.any() else None,
@@ -316,7 +316,8 @@ def _runs(L, reference, n: int, seed: int) -> tuple[dict | None, dict]:
         crossed = np.zeros(n, bool)
         for v in res["violated"].values():
             crossed |= v
-        listed = [(pose(i), [k for k, v in res["violated"].items() if v[i]]) for i in np.flatnonzero(crossed)]
+        listed = [{"q0": pose(i), "crossed": [k for k, v in res["violated"].items() if v[i]]}
+                  for i in np.flatnonzero(crossed)]
         bounds = {"starts": n, "acceptance": mc.rounded(acc), "held": not crossed.any(),
                   "crossed": int(crossed.sum()), "counterexamples": listed[:N_LISTED]}
     ttg, err = res["time_to_goal"], res["final_error"]
@@ -325,5 +326,5 @@ def _runs(L, reference, n: int, seed: int) -> tuple[dict | None, dict]:
             "median_settling_time": mc.rounded(np.median(ttg[ok]), 3) if ok.any() else None,
             "largest_settling_time": mc.rounded(np.max(ttg[ok]), 3) if ok.any() else None,
             "largest_final_error": mc.rounded(np.max(err), 6),
-            "not_settled": [(pose(i), mc.rounded(err[i], 6)) for i in np.flatnonzero(~ok)[:N_LISTED]]}
+            "not_settled": [{"q0": pose(i), "final_error": mc.rounded(err[i], 6)} for i in np.flatnonzero(~ok)[:N_LISTED]]}
     return bounds, conv
