@@ -34,10 +34,12 @@ import sympy as sp
 from .. import checks, custom
 from ..families import FAMILIES, initial_coordinates
 from ..registry import LAWS, get_law
+from ..simulation import SimulationError
 from . import montecarlo as mc
+from .batch import BatchResult, simulate_batch
 from . import symbolic as sym
 
-__all__ = ["check", "CheckReport", "N_STATES", "N_STARTS"]
+__all__ = ["check", "CheckReport", "N_STATES", "N_STARTS", "WORK"]
 
 #: default number of sampled states of the Lyapunov check of your law (the thesis laws use the appendix's sample)
 N_STATES = 2000
@@ -48,6 +50,9 @@ N_STARTS = 200
 TOL = {"symbolic": sym.REL_TOL, "numerical": 1e-5}
 #: time step of the central difference along the flow (s)
 H = 1e-5
+#: default work budget of the batch of starts (pose-steps, see :mod:`.batch`): a sixth of the Monte Carlo page's,
+#: so that a stiff law ends the check within seconds; the starts still running then count as not settled
+WORK = 500_000
 #: starts listed per failing kind in the report
 N_LISTED = 5
 
@@ -126,11 +131,12 @@ def _text(kind: str, d: dict | None) -> list[str]:
     head = f"{d['settled']:,} of {d['starts']:,} starts settle within {d['horizon']:g} s" + \
         (f" (median {_fmt(d['median_settling_time'])} s, largest final error {_fmt(d['largest_final_error'])})"
          if d["settled"] else "")
-    return [head] + [f"start {c['q0']} does not settle (final error {_fmt(c['final_error'])})" for c in d["not_settled"]]
+    spent = [f"budget spent: {d['budget_spent']}"] if d["budget_spent"] else []
+    return [head] + spent + [f"start {c['q0']} does not settle (final error {_fmt(c['final_error'])})" for c in d["not_settled"]]
 
 
 def check(law, *, n_states: int = N_STATES, n_starts: int = N_STARTS, seed: int = sym.SEED,
-          reference: str | None = None) -> CheckReport:
+          reference: str | None = None, work: int = WORK) -> CheckReport:
     """The reviewer's verdicts on a law: its Lyapunov claim, its bounds and its convergence.
 
     Parameters
@@ -147,6 +153,10 @@ def check(law, *, n_states: int = N_STATES, n_starts: int = N_STARTS, seed: int 
         Seed of the states and the starts, >= 0.
     reference : str, optional
         Reference generator of a ``"tv"`` law (``"heating"``, the default, or ``"oscillator"``).
+    work : int
+        Work budget of the batch of starts in pose-steps (``max_work`` of
+        :func:`.batch.simulate_batch`); when it is spent, the starts still running count as not
+        settled and the report quotes the batch's message.
 
     Returns
     -------
@@ -175,7 +185,7 @@ def check(law, *, n_states: int = N_STATES, n_starts: int = N_STARTS, seed: int 
     thesis = LAWS.get(L.key) is L
     lyap = _thesis_claim(L.key) if thesis else None if L.lyapunov is custom._zero else \
         _own_claim(L, reference, n_states, seed)
-    bounds, conv = _runs(L, reference, n_starts, seed)
+    bounds, conv = _runs(L, reference, n_starts, seed, checks.count(work, "work", "pose-steps of the batch"))
     passed = (lyap is None or lyap["holds"]) and (bounds is None or bounds["held"]) and \
         conv["settled"] == conv["starts"]
     return CheckReport(L.key, lyap, bounds, conv, bool(passed))
@@ -304,10 +314,16 @@ def _own_claim(L, reference, n: int, seed: int) -> dict:
 
 # ----------------------------------------------------------------------------- bounds and convergence
 
-def _runs(L, reference, n: int, seed: int) -> tuple[dict | None, dict]:
+def _runs(L, reference, n: int, seed: int, work: int) -> tuple[dict | None, dict]:
     """Bounds and convergence over ``n`` seeded feasible starts (one batch serves both)."""
     q0s, acc = mc.sample_poses(L, n, seed, reference)
-    res = mc.run_batch(L, q0s, reference)
+    try:
+        res, spent = simulate_batch(L, q0s, reference=reference, max_work=work), None
+    except SimulationError as exc:  # a spent budget (a stiff or slow closed loop): the runs so far
+        if not isinstance(exc.result, BatchResult):
+            raise
+        res, spent = exc.result, " ".join(str(exc).split())
+    res = {k: getattr(res, k) for k in ("time_to_goal", "final_error", "status", "violated")}
 
     def pose(i):
         return [mc.rounded(v) for v in q0s[i]]
@@ -326,5 +342,5 @@ def _runs(L, reference, n: int, seed: int) -> tuple[dict | None, dict]:
             "median_settling_time": mc.rounded(np.median(ttg[ok]), 3) if ok.any() else None,
             "largest_settling_time": mc.rounded(np.max(ttg[ok]), 3) if ok.any() else None,
             "largest_final_error": mc.rounded(np.max(err), 6),
-            "not_settled": [{"q0": pose(i), "final_error": mc.rounded(err[i], 6)} for i in np.flatnonzero(~ok)[:N_LISTED]]}
+            "budget_spent": spent, "not_settled": [{"q0": pose(i), "final_error": mc.rounded(err[i], 6)} for i in np.flatnonzero(~ok)[:N_LISTED]]}
     return bounds, conv

@@ -1,0 +1,126 @@
+"""pputils.verification.check: the reviewer's verdicts on a law of your own (issue 26).
+
+Each kind of mistake a student makes is caught, with a counterexample; a law that is fine passes;
+the thesis' laws give the verification appendix's verdicts; the command line prints the same report.
+Sample sizes are small (a few starts): the defaults are measured in bench/run.py.
+"""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import pputils
+from pputils.verification import symbolic
+from pputils.verification.check import check
+
+PARAMS = {"k1": 1.0, "k2": 3.0, "k3": 2.0}
+
+
+def aicardi(t, r, gamma, delta, p):  # (3.3), numpy
+    return (p["k1"] * r * np.cos(gamma),
+            p["k2"] * gamma + p["k1"] * np.sin(gamma) * np.cos(gamma) / gamma * (gamma + p["k3"] * delta))
+
+
+def V33(t, r, gamma, delta, p):
+    return (r**2 + gamma**2 + p["k3"] * delta**2) / 2
+
+
+def claim33(t, r, gamma, delta, p):
+    return -p["k1"] * r**2 * np.cos(gamma) ** 2 - p["k2"] * gamma**2
+
+
+def V33_branchy(t, r, gamma, delta, p):  # an if on a coordinate: sympy cannot trace it
+    half = (r * r + gamma * gamma) / 2
+    return half + p["k3"] * delta * delta / 2 if delta > 0 else half + p["k3"] * (-delta) ** 2 / 2
+
+
+def test_a_law_that_is_fine_passes_in_one_line():
+    law = pputils.custom_law(aicardi, params=PARAMS, lyapunov=V33, vdot_claim=claim33)
+    rep = check(law, n_states=300, n_starts=8)
+    assert rep.passed and rep.lyapunov["method"] == "symbolic" and rep.lyapunov["claim_zero_by_sympy"]
+    assert rep.convergence["settled"] == 8 and rep.bounds is None
+    assert "\n" not in str(rep) and str(rep).startswith("law custom passes")
+
+
+def test_a_wrong_sign_in_the_claim_is_caught_symbolically_and_numerically():
+    def wrong(t, r, gamma, delta, p):  # the k2 term with the wrong sign
+        return -p["k1"] * r**2 * np.cos(gamma) ** 2 + p["k2"] * gamma**2
+    for V, method in ((V33, "symbolic"), (V33_branchy, "numerical")):
+        law = pputils.custom_law(aicardi, params=PARAMS, lyapunov=V, vdot_claim=wrong)
+        rep = check(law, n_states=300, n_starts=2)
+        lyap = rep.lyapunov
+        assert not rep.passed and lyap["method"] == method and lyap["violated"] == "V' != claim"
+        ce = lyap["counterexample"]  # at that state V' - claim = -2 k2 gamma^2
+        assert lyap["largest_violation"] == pytest.approx(-2 * 3.0 * ce["gamma"] ** 2, rel=1e-3)
+        x, y, th = ce["q0"]  # the pose of that state has these polar coordinates (3.1)
+        assert math.hypot(x, y) == pytest.approx(ce["r"], rel=1e-5)
+        assert "FAILS" in str(rep) and "q0" in str(rep)
+
+
+def test_a_wrong_sign_in_the_law_makes_vdot_positive():
+    def flipped(t, r, gamma, delta, p):
+        v, w = aicardi(t, r, gamma, delta, p)
+        return v, -w
+    law = pputils.custom_law(flipped, params=PARAMS, lyapunov=V33)
+    rep = check(law, n_states=300, n_starts=1, work=20_000)  # a stiff closed loop: a small budget
+    lyap = rep.lyapunov
+    assert not lyap["holds"] and lyap["violated"] == "V' > 0" and lyap["largest_violation"] > 0
+    assert rep.convergence["settled"] == 0 and "work budget" in rep.convergence["budget_spent"]
+
+
+def test_a_law_that_crosses_its_bound_from_some_starts():
+    law = pputils.custom_law(aicardi, params=PARAMS, bounds=lambda t, p: {"delta": (-2.5, 2.5)})
+    rep = check(law, n_starts=40)
+    b = rep.bounds
+    assert not rep.passed and 0 < b["crossed"] < 40 and not b["held"]
+    q0 = b["counterexamples"][0]["q0"]
+    with pytest.raises(pputils.BoundViolation):  # the reported start does cross when simulated
+        pputils.simulate(law, q0)
+
+
+def test_a_law_that_does_not_converge():
+    law = pputils.custom_law(lambda t, r, g, d, p: (r * np.cos(g), 3 * g))  # (3.3) without its cancelling term
+    rep = check(law, n_starts=10)
+    c = rep.convergence
+    assert not rep.passed and c["settled"] < 10 and c["not_settled"]
+    start = c["not_settled"][0]
+    assert pputils.simulate(law, start["q0"]).time_to_goal() is None
+
+
+def test_bad_arguments_name_the_condition():
+    with pytest.raises(ValueError, match="n_starts"):
+        check("3.3", n_starts=0)
+    with pytest.raises(ValueError, match="unknown law key"):
+        check("9.9")
+
+
+@pytest.mark.parametrize("key", ["3.13", "3.16c", pytest.param("3.16", marks=pytest.mark.slow)])
+def test_thesis_laws_give_the_appendix_verdicts(key):
+    rep = check(key, n_starts=6)
+    appendix = symbolic.lyapunov_check(key)
+    assert rep.lyapunov["holds"] == appendix.holds == pputils.LAWS[key].claim_holds
+    if not appendix.holds:  # the printed (3.13), (3.16): the residual the errata name
+        assert rep.lyapunov["errata_residual"] and rep.lyapunov["residual"] == str(appendix.residual)
+        assert "V' - claim" in str(rep)
+    assert rep.bounds["held"]
+
+
+def test_cli_checks_a_law_in_a_file(tmp_path):
+    (tmp_path / "mine.py").write_text(
+        "import numpy as np\nimport pputils\n"
+        "law = pputils.custom_law(lambda t, r, g, d, p: (r * np.cos(g), 3 * g),\n"
+        "                         lyapunov=lambda t, r, g, d, p: (r**2 + g**2) / 2,\n"
+        "                         vdot_claim=lambda t, r, g, d, p: -r**2 * np.cos(g)**2 + 3 * g**2)\n")
+    run = subprocess.run([sys.executable, "-m", "pputils", "check", "mine.py:law", "--states", "200", "--starts", "3"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1, run.stderr
+    out = json.loads(run.stdout)
+    assert out["law"] == "custom" and not out["passed"] and out["lyapunov"]["violated"] == "V' != claim"
+    bad = subprocess.run([sys.executable, "-m", "pputils", "check", "mine.py:nothing"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "no law named 'nothing'" in bad.stderr and not bad.stdout
