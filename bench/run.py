@@ -268,12 +268,13 @@ def main(argv=None) -> int:
     ap.add_argument("--no-build", action="store_true", help="skip the site build and nbval timings")
     ap.add_argument("--no-accuracy", action="store_true", help="skip the integrator study")
     ap.add_argument("--quick", action="store_true", help="batch sizes 1 and 100 only")
-    ap.add_argument("--only", choices=["widget"], help="run one section and print it (no files written)")
+    ap.add_argument("--only", choices=["widget", "check"], help="run one section and print it (no files written)")
     ap.add_argument("--out", default=str(ROOT / "book" / "data"))
     args = ap.parse_args(argv)
     report = {"machine": machine(), "repeats": args.repeats, "targets": TARGETS}
-    if args.only == "widget":
-        print(json.dumps(bench_widget(args.repeats), indent=1))
+    if args.only:
+        from bench import check  # issue 26: check of a wrapped (3.16c), target 10 s
+        print(json.dumps((bench_widget if args.only == "widget" else check.bench_check)(args.repeats), indent=1))
         return 0
     print("== simulate", flush=True)
     report["simulate"] = bench_simulate(args.repeats)

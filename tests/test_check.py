@@ -124,3 +124,14 @@ def test_cli_checks_a_law_in_a_file(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "pputils", "check", "mine.py:nothing"], cwd=tmp_path,
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "no law named 'nothing'" in bad.stderr and not bad.stdout
+
+
+def test_the_numerical_path_tells_the_printed_316_from_the_corrected():
+    from pputils import laws  # wrapped as in bench/check.py: numpy inside pputils.laws, so not traced
+    L = pputils.LAWS["3.16c"]
+    params = {k: v for k, v in L.defaults["none"].items() if not callable(v)} | {"rho0_r": 3.0}
+    good, bad = (check(pputils.custom_law(fn, params=params, lyapunov=laws.V_3_16, vdot_claim=laws.Vdot_3_16,
+                                          bounds=L.bounds, t_final=6.0), n_states=500, n_starts=1).lyapunov
+                 for fn in (laws.law_3_16c, laws.law_3_16))
+    assert good["method"] == bad["method"] == "numerical"
+    assert good["holds"] and not bad["holds"] and bad["violated"] == "V' != claim"

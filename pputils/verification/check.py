@@ -10,7 +10,7 @@ Lyapunov claim
     when your functions can be traced with sympy (they use ``math`` or ``numpy`` functions that sympy
     has: ``sin``, ``cos``, ``tan``, ``exp``, ``log``, ``sqrt``, ``arctan2``...; no ``if`` on a
     coordinate), then V' - claim is decided by the symbolic layer's simplification; otherwise
-    *numerically*, by a central difference of V along the flow. Either way V' and the claim are
+    *numerically*, by a central difference of V along the flow (:data:`H`). Either way V' and the claim are
     evaluated on ``n_states`` seeded states of the law's domain (inside your ``bounds``), where V' <= 0
     and V' = claim (when you gave ``vdot_claim=``) must hold; the worst state is the counterexample.
 Bounds and convergence
@@ -48,8 +48,8 @@ N_STARTS = 200
 #: a state where V' - claim exceeds this times (1 + |V'| + |claim|) (or V' exceeds it times (1 + |V'|)) is a
 #: violation: the symbolic layer's REL_TOL for a traced V', a looser one for a central difference
 TOL = {"symbolic": sym.REL_TOL, "numerical": 1e-5}
-#: time step of the central difference along the flow (s)
-H = 1e-5
+#: length of the central difference along the flow: time step H / (1 + sum |rate| / room to the bound) (s)
+H = 1e-4
 #: default work budget of the batch of starts (pose-steps, see :mod:`.batch`): a sixth of the Monte Carlo page's,
 #: so that a stiff law ends the check within seconds; the starts still running then count as not settled
 WORK = 500_000
@@ -58,10 +58,11 @@ N_LISTED = 5
 
 _SYMBOLS = {"t": sym.t, "r": sym.r, "gamma": sym.g, "delta": sym.d, "e1": sym.e1, "e2": sym.e2, "e3": sym.e3,
             "vd": sym.vd, "ex": sym.ex, "ey": sym.ey, "dex": sym.dex, "dey": sym.dey}
-#: sampling ranges of each coordinate (t is drawn in (0, t_final)); a bound narrows them
+#: sampling ranges of each coordinate (t is drawn in (0, t_final)); a finite bound replaces them, within _HARD
 _RANGES = {"r": (0.01, 3.0), "gamma": (-math.pi, math.pi), "delta": (-math.pi, math.pi), "e1": (-2.0, 2.0),
            "e2": (-2.0, 2.0), "e3": (-math.pi, math.pi), "vd": (-2.0, 2.0), "ex": (-2.0, 2.0), "ey": (-2.0, 2.0),
            "dex": (-2.0, 2.0), "dey": (-2.0, 2.0)}
+_HARD = {"r": (0.0, np.inf), "gamma": (-math.pi, math.pi), "delta": (-math.pi, math.pi), "e3": (-math.pi, math.pi)}
 _SYMPY = {"sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "exp": sp.exp, "log": sp.log, "sqrt": sp.sqrt,
           "arctan2": sp.atan2, "atan2": sp.atan2, "arctan": sp.atan, "atan": sp.atan, "arcsin": sp.asin,
           "asin": sp.asin, "arccos": sp.acos, "acos": sp.acos, "sinh": sp.sinh, "cosh": sp.cosh, "tanh": sp.tanh,
@@ -214,17 +215,18 @@ def _setup(L, reference):
 
 
 def _states(L, p, names, reference, n: int, seed: int) -> dict:
-    """``n`` seeded states: t in (0, t_final), each coordinate in its range, narrowed by the law's bounds."""
+    """``n`` seeded states: t in (0, t_final), each coordinate in its range or inside the law's bound (0.1 % off it)."""
     rng = np.random.default_rng(seed)
     t = rng.uniform(0.0, L.t_final[reference or "none"], n)
     box = L.bounds(t, p) if L.bounds else {}
     out = {"t": t}
     for name in names:
         lo, hi = (np.full(n, v) for v in _RANGES[name])
-        if name in box:
+        if name in box:  # a finite bound replaces the range (r > 0 and angles in [-pi, pi] still hold)
             b_lo, b_hi = (np.broadcast_to(np.asarray(v, float), (n,)) for v in box[name])
-            keep = np.maximum(lo, b_lo) < np.minimum(hi, b_hi)  # a bound the range misses wins
-            lo, hi = np.where(keep, np.maximum(lo, b_lo), b_lo), np.where(keep, np.minimum(hi, b_hi), b_hi)
+            hard = _HARD.get(name, (-np.inf, np.inf))
+            lo = np.where(np.isfinite(b_lo), np.maximum(b_lo, hard[0]), lo)
+            hi = np.where(np.isfinite(b_hi), np.minimum(b_hi, hard[1]), hi)
         out[name] = lo + (hi - lo) * rng.uniform(0.001, 0.999, n)
     return out
 
@@ -275,8 +277,13 @@ def _numerical_vdot(L, p, names, x: dict) -> np.ndarray:
     with np.errstate(all="ignore"):
         f = _rates(L, x, L.control(x["t"], *(x[n] for n in names), p))
         vnames = FAMILIES[L.family].lyapunov_args
-        step = [L.lyapunov(x["t"] + s * H, *(x[n] + s * H * f[n] for n in vnames), p) for s in (1, -1)]
-        return (np.asarray(step[0], float) - np.asarray(step[1], float)) / (2 * H)
+        box = L.bounds(x["t"], p) if L.bounds else {}
+        room = {n: np.minimum(1.0, np.minimum(x[n] - box[n][0], box[n][1] - x[n])) if n in box else 1.0 for n in vnames}
+        # a step that moves each coordinate by at most H times its room to the bound (or H), a fast flow as a slow one
+        h = H / (1 + sum(np.abs(f[n]) / room[n] for n in vnames))
+        V = {s: np.asarray(L.lyapunov(x["t"] + s * h, *(x[n] + s * h * f[n] for n in vnames), p), float)
+             for s in (-2, -1, 1, 2)}
+        return (8 * (V[1] - V[-1]) - (V[2] - V[-2])) / (12 * h)   # fourth-order central difference
 
 
 def _own_claim(L, reference, n: int, seed: int) -> dict:
