@@ -119,7 +119,8 @@ def _text(kind: str, d: dict | None) -> list[str]:
             return [head, f"V' - claim = {d['residual']} (the errata's residual: {d['errata_residual']})",
                     f"largest |V' - claim| {_fmt(d['largest_violation'])} at {d['counterexample']}"]
         what = "V' <= 0" + (" and V' = claim" if d["claim"] else "")
-        head = f"{what} {'holds' if d['holds'] else 'FAILS'} on {d['states']:,} sampled states ({d['method']})"
+        how = d["method"] + (", at these parameter values only" if d["claim_zero_by_sympy"] is False else "")
+        head = f"{what} {'holds' if d['holds'] else 'FAILS'} on {d['states']:,} sampled states ({how})"
         if d["holds"]:
             return [head]
         return [head, f"largest violation {_fmt(d['largest_violation'])} ({d['violated']}) at {d['counterexample']}"]
@@ -132,7 +133,7 @@ def _text(kind: str, d: dict | None) -> list[str]:
     head = f"{d['settled']:,} of {d['starts']:,} starts settle within {d['horizon']:g} s" + \
         (f" (median {_fmt(d['median_settling_time'])} s, largest final error {_fmt(d['largest_final_error'])})"
          if d["settled"] else "")
-    spent = [f"budget spent: {d['budget_spent']}"] if d["budget_spent"] else []
+    spent = [f"{d['unfinished']:,} runs unfinished, budget spent: {d['budget_spent']}"] if d["budget_spent"] else []
     return [head] + spent + [f"start {c['q0']} does not settle (final error {_fmt(c['final_error'])})" for c in d["not_settled"]]
 
 
@@ -346,6 +347,7 @@ def _runs(L, reference, n: int, seed: int, work: int) -> tuple[dict | None, dict
     ttg, err = res["time_to_goal"], res["final_error"]
     ok = np.isfinite(ttg)
     conv = {"starts": n, "horizon": L.t_final[reference or "none"], "settled": int(ok.sum()),
+            "unfinished": int((res["status"] == "budget").sum()),
             "median_settling_time": mc.rounded(np.median(ttg[ok]), 3) if ok.any() else None,
             "largest_settling_time": mc.rounded(np.max(ttg[ok]), 3) if ok.any() else None,
             "largest_final_error": mc.rounded(np.max(err), 6),
