@@ -135,3 +135,17 @@ def test_the_numerical_path_tells_the_printed_316_from_the_corrected():
                  for fn in (laws.law_3_16c, laws.law_3_16))
     assert good["method"] == bad["method"] == "numerical"
     assert good["holds"] and not bad["holds"] and bad["violated"] == "V' != claim"
+
+
+@pytest.mark.parametrize("name", ["own_law", "ch2_preliminaries", "ch3_polar"])
+def test_the_own_law_exercises_end_with_the_check(name):
+    """The saved outputs (nbval keeps them current) show a law that passes and one that fails."""
+    from pathlib import Path
+    cells = json.loads((Path(__file__).resolve().parents[1] / "book" / f"{name}.ipynb").read_text())["cells"]
+    start = next(i for i, c in enumerate(cells) if "own-law" in "".join(c["source"]) or "## Check your law"
+                 in "".join(c["source"]))
+    printed = ["".join(o.get("text", "")) for c in cells[start:] if c["cell_type"] == "code"
+               and "check(" in "".join(c["source"]) for o in c["outputs"]]
+    verdicts = [p.splitlines()[0] for p in printed if p.startswith("law ")]
+    assert any(" passes: " in v for v in verdicts), verdicts
+    assert any(v.endswith("FAILS:") for v in verdicts), verdicts

@@ -19,7 +19,7 @@ import pytest
 #: the core (the reading map of the README), plus the command line, the turtlesim replica and the batch
 CORE = ["pputils", "pputils.kinematics", "pputils.performance", "pputils.laws", "pputils.references",
         "pputils.registry", "pputils.families", "pputils.simulation", "pputils._stepper", "pputils.custom",
-        "pputils.checks", "pputils.verification.batch", "pputils.ros.turtlesim", "pputils.cli"]
+        "pputils.checks", "pputils.verification.batch", "pputils.verification.check", "pputils.ros.turtlesim", "pputils.cli"]
 
 
 def test_the_public_modules_declare_their_api():

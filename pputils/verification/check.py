@@ -119,7 +119,7 @@ def _text(kind: str, d: dict | None) -> list[str]:
             return [head, f"V' - claim = {d['residual']} (the errata's residual: {d['errata_residual']})",
                     f"largest |V' - claim| {_fmt(d['largest_violation'])} at {d['counterexample']}"]
         what = "V' <= 0" + (" and V' = claim" if d["claim"] else "")
-        how = d["method"] + (", at these parameter values only" if d["claim_zero_by_sympy"] is False else "")
+        how = d["method"] + (", at these parameter values only" if d["holds"] and d["claim_zero_by_sympy"] is False else "")
         head = f"{what} {'holds' if d['holds'] else 'FAILS'} on {d['states']:,} sampled states ({how})"
         if d["holds"]:
             return [head]
