@@ -42,7 +42,7 @@ def V33_branchy(t, r, gamma, delta, p):  # an if on a coordinate: sympy cannot t
 def test_a_law_that_is_fine_passes_in_one_line():
     law = pputils.custom_law(aicardi, params=PARAMS, lyapunov=V33, vdot_claim=claim33)
     rep = check(law, n_states=300, n_starts=8)
-    assert rep.passed and rep.lyapunov["method"] == "symbolic" and rep.lyapunov["claim_zero_by_sympy"]
+    assert rep.passed and rep.lyapunov["method"] == "symbolic" and rep.lyapunov["reduced_by_sympy"]
     assert rep.convergence["settled"] == 8 and rep.bounds is None
     assert "\n" not in str(rep) and str(rep).startswith("law custom passes")
 
@@ -149,3 +149,24 @@ def test_the_own_law_exercises_end_with_the_check(name):
     verdicts = [p.splitlines()[0] for p in printed if p.startswith("law ")]
     assert any(" passes: " in v for v in verdicts), verdicts
     assert any(v.endswith("FAILS:") for v in verdicts), verdicts
+
+
+def test_a_time_varying_law_is_traced_through_its_error_dynamics():
+    def my_tv(t, e1, e2, e3, vd, p):  # the exercise of chapter 4
+        return -p["k1"] * e1, -p["k2"] * vd * e2 - p["k3"] * np.sin(e3)
+
+    def V(t, e1, e2, e3, p):  # the vd e2 sin(e3) terms cancel: V' = -k1 k2 e1^2 - k3 sin^2 e3
+        return p["k2"] / 2 * (e1**2 + e2**2) + 1 - np.cos(e3)
+    params = {"k1": 0.5, "k2": 2.0, "k3": 1.5}
+    for sign, holds in ((-1, True), (1, False)):
+        law = pputils.custom_law(my_tv, family="tv", params=params, lyapunov=V, t_final=5.0,
+                                 vdot_claim=lambda t, e1, e2, e3, vd, p, s=sign: -p["k1"] * p["k2"] * e1**2
+                                 + s * p["k3"] * np.sin(e3) ** 2)
+        lyap = check(law, n_states=300, n_starts=1).lyapunov
+        assert lyap["method"] == "symbolic" and lyap["holds"] is holds and lyap["reduced_by_sympy"] is holds
+
+
+def test_import_pputils_does_not_load_the_check():
+    code = "import sys, pputils; print(sorted(m for m in sys.modules if m.startswith(('pputils.verification', 'sympy')))[:3])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr

@@ -48,6 +48,8 @@ N_STARTS = 200
 #: a state where V' - claim exceeds this times (1 + |V'| + |claim|) (or V' exceeds it times (1 + |V'|)) is a
 #: violation: the symbolic layer's REL_TOL for a traced V', a looser one for a central difference
 TOL = {"symbolic": sym.REL_TOL, "numerical": 1e-5}
+#: longest V' - claim (sympy operations) that sympy is asked to reduce to 0; a longer one is compared on the states
+MAX_OPS = 200
 #: length of the central difference along the flow: time step H / (1 + sum |rate| / room to the bound) (s)
 H = 1e-4
 #: default work budget of the batch of starts (pose-steps, see :mod:`.batch`): a sixth of the Monte Carlo page's,
@@ -119,7 +121,8 @@ def _text(kind: str, d: dict | None) -> list[str]:
             return [head, f"V' - claim = {d['residual']} (the errata's residual: {d['errata_residual']})",
                     f"largest |V' - claim| {_fmt(d['largest_violation'])} at {d['counterexample']}"]
         what = "V' <= 0" + (" and V' = claim" if d["claim"] else "")
-        how = d["method"] + (", at these parameter values only" if d["holds"] and d["claim_zero_by_sympy"] is False else "")
+        how = d["method"] + ("; sympy did not reduce V' - claim to 0, the states decided"
+                             if d["method"] == "symbolic" and d["holds"] and d["claim"] and not d["reduced_by_sympy"] else "")
         head = f"{what} {'holds' if d['holds'] else 'FAILS'} on {d['states']:,} sampled states ({how})"
         if d["holds"]:
             return [head]
@@ -233,21 +236,28 @@ def _states(L, p, names, reference, n: int, seed: int) -> dict:
 
 
 def _traced(fn, *args):
-    """``fn(*args)`` with sympy functions in place of the ``math`` and ``numpy`` modules it uses (or None)."""
+    """``fn(*args)`` with sympy functions in place of the ``math`` and ``numpy`` modules it (and the functions of
+    its module it calls) uses; None when sympy cannot follow it."""
     raw = inspect.unwrap(fn)
     if not isinstance(raw, types.FunctionType):
         return None
-    shim = types.SimpleNamespace(**_SYMPY)
-    env = {k: shim if v is math or v is np else v for k, v in raw.__globals__.items()}
+    shim, env = types.SimpleNamespace(**_SYMPY), {}
+
+    def rebuilt(f):
+        return types.FunctionType(f.__code__, env, f.__name__, f.__defaults__, f.__closure__)
+    for k, v in raw.__globals__.items():  # the helper functions of your file are traced too
+        env[k] = shim if v is math or v is np else rebuilt(v) if isinstance(v, types.FunctionType) and \
+            v.__globals__ is raw.__globals__ else v
     try:
-        out = types.FunctionType(raw.__code__, env, raw.__name__, raw.__defaults__, raw.__closure__)(*args)
+        out = rebuilt(raw)(*args)
         return tuple(sp.sympify(x) for x in out) if isinstance(out, (tuple, list)) else sp.sympify(out)
     except Exception:  # noqa: BLE001 - anything sympy cannot follow (an if on a coordinate, a numpy-only call)
         return None
 
 
 def _symbolic_vdot(L, p, names):
-    """(V', claim) as sympy expressions of t and the coordinates, or None when a function cannot be traced."""
+    """(V', claim, whether sympy reduces V' - claim to 0 (None: not tried, see :data:`MAX_OPS`)) as sympy
+    expressions of t and the coordinates, or None when a function cannot be traced."""
     q = {k: sp.Symbol(k, positive=True) if v > 0 else sp.Symbol(k, real=True) for k, v in p.items()}
     args = [_SYMBOLS[n] for n in ("t", *names)]
     u = _traced(L.control, *args, q)
@@ -258,7 +268,8 @@ def _symbolic_vdot(L, p, names):
     law = (sym.vd * sp.cos(sym.e3) - u[0], -u[1]) if L.family == "tv" else u   # (4.1) with omega_d = 0
     vdot = sym._vdot(sym._Spec(L.key, L.title, L.family, law, V, claim)).subs(sym.wd, 0)
     values = {q[k]: v for k, v in p.items()}
-    return vdot.subs(values), claim.subs(values), sym._is_zero(vdot - claim)
+    small = sp.count_ops(vdot - claim) <= MAX_OPS  # sympy's simplification of a long V' can take minutes
+    return vdot.subs(values), claim.subs(values), sym._is_zero(vdot - claim) if small else None
 
 
 def _rates(L, x: dict, u) -> dict:
@@ -314,7 +325,7 @@ def _own_claim(L, reference, n: int, seed: int) -> dict:
         state["q0"] = [mc.rounded(-r * math.cos(d), 6), mc.rounded(-r * math.sin(d), 6), mc.rounded(d - g, 6)]
     big = vdot[i] if worst == "V' > 0" else vdot[i] - claim[i]
     return {"method": method, "states": n, "claim": "vdot_claim" if has_claim else None, "holds": holds,
-            "claim_zero_by_sympy": None if traced is None or not has_claim else bool(traced[2]),
+            "reduced_by_sympy": None if traced is None or not has_claim or traced[2] is None else bool(traced[2]),
             "violated": None if holds else worst, "largest_violation": None if holds else mc.rounded(big, 6),
             "largest_vdot": mc.rounded(np.max(vdot[finite]), 6) if finite.any() else None,
             "nonfinite_states": int((~finite).sum()), "counterexample": None if holds else state}
