@@ -159,8 +159,7 @@ def _from_start_note(defaults: dict, given: dict, p: dict, q0, message: str) -> 
 def _check_feasible(s: Setup) -> None:
     if s.law.bounds is None:
         return
-    with np.errstate(invalid="ignore", divide="ignore"):  # the law itself may be undefined there
-        coords = closed_loop(s, 0.0, s.y0)[3]
+    coords = FAMILIES[s.law.family].coords(s, 0.0, s.y0.tolist(), True)   # not the law: undefined on a bound
     for name, (lo, hi) in s.law.bounds(0.0, s.p).items():
         value = float(coords[name])
         if not (float(lo) < value < float(hi)):

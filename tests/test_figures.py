@@ -32,12 +32,13 @@ def test_provenance_names_the_law_and_settings():
     lambda: figures.fig_2_2(rho_inf=20.0),                  # rho_inf > rho0
     lambda: figures.fig_2_2(M=0.0),                         # T_b undefined
     lambda: figures.fig_2_3(rho0=0.5),                      # start outside the envelope
+    lambda: figures.fig_2_3(rho0=1.0),                      # start on the envelope: the law divides by 0 there
     lambda: figures.fig_3_3(k3=0.5),                        # (3.6) needs k3 >= 1
     lambda: figures.fig_3_6(theta0=3.1),                    # gamma(0) outside (-pi/2, pi/2)
     lambda: figures.fig_3_10(l_g=-1.0),                     # bad decay rate
     lambda: figures.fig_3_5(k1=-1.0),                       # negative gain
     lambda: figures.fig_3_2(nonsense=1.0),                  # unknown parameter
-], ids=["2.2-rho", "2.2-M", "2.3-start", "3.3-k3", "3.6-gamma0", "3.10-l_g", "3.5-k1", "3.2-unknown"])
+], ids=["2.2-rho", "2.2-M", "2.3-start", "2.3-on-envelope", "3.3-k3", "3.6-gamma0", "3.10-l_g", "3.5-k1", "3.2-unknown"])
 def test_infeasible_input_raises_value_error(call):
     with pytest.raises(ValueError):
         call()
