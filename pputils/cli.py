@@ -243,7 +243,9 @@ def _add_sweep_parser(sub) -> None:
     sw.add_argument("--t-final", type=number, metavar="SECONDS", help="simulated time of each run (default: the law's)")
     sw.add_argument("--goal-tol", type=number, default=1e-3,
                     help="measured goal error at which the controller stops (default: 1e-3)")
-    sw.add_argument("--out", required=True, metavar="FILE.parquet", help="Parquet file for the results (settings in its metadata)")
+    sw.add_argument("--out", required=True, metavar="DIR",
+                    help="Parquet dataset (a directory, one part per task, written as tasks end; spec and versions "
+                         "in its metadata); rerunning with the same --out skips the parts already there")
     sw.add_argument("--scheduler", metavar="ADDRESS", help="existing Dask scheduler (default: a local cluster)")
     sw.add_argument("--workers", type=int, default=2, help="workers of the local cluster")
     sw.add_argument("--serial", action="store_true", help="no Dask: run in this process")
@@ -273,12 +275,13 @@ def _sweep_main(args) -> int:
     try:
         spec = _sweep_spec(args)
         table, meta = sweep.run_sweep(spec, scheduler=args.scheduler, workers=args.workers, serial=args.serial,
-                                      max_work=args.max_work)
-        sweep.write_parquet(table, meta, args.out)
+                                      max_work=args.max_work, out=args.out)
     except (ValueError, OSError, json.JSONDecodeError) as exc:
         return _fail(f"error: {exc}", 2)
-    print(json.dumps({k: meta[k] for k in ("n_tasks", "n_rows", "mode", "workers", "wall_s")} | {"out": args.out},
-                     indent=2))
+    except KeyboardInterrupt:
+        return _fail(f"interrupted: the finished tasks are in {args.out}; rerun the same command to resume", 130)
+    print(json.dumps({k: meta[k] for k in ("n_tasks", "n_resumed", "n_rows", "mode", "workers", "wall_s")}
+                     | {"out": args.out}, indent=2))
     return 0
 
 

@@ -823,7 +823,7 @@ _SPEC_BAD = [
     ({**_BASE, "robot": {"wheel_speed_max": [1, 2]}}, names("wheel_speed_max", "single")),
     ({**_BASE, "robot": {"saturation": 1}}, "saturation = 1 must be 'clip' or 'scale'"),
     ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000_000}}, names("starts.n = 100000000", "MAX_POSES")),
-    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000}}, names(r"1\.21e\+09 pose-steps", "max_work")),
+    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000}}, names(r"1\.6e\+09 pose-steps", "max_work")),  # 67 tasks of <= 1,500 runs
     ({**_BASE, "max_work": 10}, names(r"1e\+05 pose-steps", "max_work = 10 ")),
     ({**_BASE, "max_work": 0}, "max_work = 0 must be a positive integer"),
     ({**_BASE, "starts": {"n": 2, "seed": -1}}, names("starts.seed = -1", "non-negative integer")),

@@ -161,21 +161,21 @@ def test_stored_limit_studies_recompute():
     the loop), and there a last-bit difference of another CPU's numpy SIMD loops grows to O(1)
     (final errors 0.008 against 2.99, for data made on another machine and recomputed on an AVX2
     one). Every other row agrees to 1e-9. So a row that did not cross must match to 1e-9, and a
-    row that crossed must match in that it crossed. The tasks are run whole (a cut task changes the
-    array lengths, hence the rounding).
+    row that crossed must match in that it crossed. The stored rows were run in tasks of another
+    size (the rows of a case are matched by start and delay, not by task).
     """
     from pputils.beyond import limit_studies as ls
     from pputils.beyond import sweep
     cols, meta = ls.load(DATA)
     assert [s["study"] for s in meta["studies"]] == [s["study"] for s in ls.specs()]
     assert meta["n_rows"] == len(cols["task"])
-    for study, i in (("delay-polar", 1), ("delay-tv", 3)):
+    for study, case in (("delay-polar", 1), ("delay-tv", 3)):
         spec = next(s for s in meta["studies"] if s["study"] == study)
         assert spec == next(s for s in ls.specs() if s["study"] == study)
-        task = sweep.expand(spec)[i]
-        rows = sweep.run_task(task)
+        rows = sweep._concat([sweep.run_task(t) for t in sweep.expand(spec) if t["case"] == case])
+        assert len(rows["task"]) == 6 * 32  # every delay level x every start of the case
         for k in range(len(rows["task"])):
-            m = ((cols["study"].astype(str) == study) & (cols["task"] == task["index"])
+            m = ((cols["study"].astype(str) == study) & (cols["case"] == case)
                  & (cols["start"] == rows["start"][k]) & np.isclose(cols["delay"], rows["delay"][k]))
             assert m.sum() == 1
             j = int(np.flatnonzero(m)[0])

@@ -10,7 +10,7 @@ from pputils.beyond import sweep
 SPEC = {"cases": [{"law": "3.9"}, {"law": "4.20", "reference": "oscillator"}],
         "grid": {"speed_scale": [None, 0.5], "delay": [0.0, 0.02], "k1": [1.0, 2.0]},
         "starts": {"n": 3, "seed": 5}, "robot": {"control_period": 0.01, "noise_xy": 0.002, "noise_theta": 0.002},
-        "t_final": 1.5, "goal_tol": 0.01, "chunk": 2, "study": "test"}
+        "t_final": 1.5, "goal_tol": 0.01, "chunk": 6, "study": "test"}
 
 
 def _equal(a: dict, b: dict) -> None:
@@ -25,10 +25,47 @@ def _equal(a: dict, b: dict) -> None:
 
 def test_expand_covers_the_grid():
     tasks = sweep.expand(SPEC)
-    # 2 cases x 2 values of k1 (law parameter) x 4 robot combinations in chunks of 2
-    assert len(tasks) == 2 * 2 * 2
-    assert [t["index"] for t in tasks] == list(range(len(tasks)))
-    assert len({t["seed"] for t in tasks}) == len(tasks)
+    # 2 cases x 2 values of k1 (law parameter) x 4 robot combinations x 3 starts, 6 runs per task
+    assert [t["index"] for t in tasks] == list(range(len(tasks))) and len(tasks) == 2 * 2 * 4 * 3 // 6
+    runs = [(t["case"], t["params"]["k1"], c, i) for t in tasks for c, i in zip(t["combos"], t["starts"])]
+    assert len(runs) == len(set(runs)) == 2 * 2 * 4 * 3
+    # the noise seed belongs to the start, not to the task
+    seeds = {(i, s) for t in tasks for i, s in zip(t["starts"], t["seeds"])}
+    assert len(seeds) == 3 and len({s for _, s in seeds}) == 3
+
+
+def test_task_split_bounds_and_large_sweep_runs():
+    """No task over the per-task budget, at least MIN_TASKS tasks when there are enough runs, and the sweep
+    of the issue (2 laws x 6 combinations x 400 starts: one batch would be over MAX_WORK) is cut, not refused."""
+    from pputils.beyond.robot import MAX_WORK, run_work
+    spec = {"cases": [{"law": "3.16c"}, {"law": "4.20", "reference": "heating"}],
+            "grid": {"speed_scale": [None, 1.0, 0.5], "delay": [0.0, 0.05]}, "starts": {"n": 400, "seed": 1},
+            "robot": {"control_period": 0.01}, "t_final": 20}
+    tasks = sweep.expand(spec)
+    assert run_work(20, 1e-3, 2 * 6 * 400) > run_work(20, 1e-3, 6 * 400) > MAX_WORK
+    assert len(tasks) >= sweep.MIN_TASKS
+    assert sum(len(t["starts"]) for t in tasks) == 2 * 6 * 400
+    assert max(run_work(20, 1e-3, len(t["starts"])) for t in tasks) <= MAX_WORK
+    small = sweep.expand({**spec, "cases": spec["cases"][:1], "grid": {}, "starts": {"n": 100, "seed": 1}})
+    assert len(small) == 2 and len(small[0]["starts"]) == sweep.MIN_RUNS  # not cut below MIN_RUNS runs
+    assert sweep.task_size(20, 1e-3, 10 ** 6) == MAX_WORK // 20000 - sweep.LOOP_WORK  # the budget binds
+    assert sweep.task_size(20, 1e-3, 10 ** 6, chunk=7) == 7
+    assert sweep.task_size(100, 1e-3, 10 ** 6) == 1  # one run over the budget is still one task
+    with pytest.raises(ValueError, match="over its budget max_work"):
+        sweep.expand({**spec, "max_work": 10 ** 8})
+
+
+def test_rows_do_not_depend_on_the_task_split():
+    """Noise, delay and limits on: cut into 1, 5 or the default runs per task, the rows are the same."""
+    spec = {**SPEC, "cases": SPEC["cases"][1:], "grid": {"speed_scale": [None, 0.5], "delay": [0.0, 0.02]},
+            "t_final": 0.5}
+    ref, meta = sweep.run_sweep({k: v for k, v in spec.items() if k != "chunk"}, serial=True)
+    assert meta["n_tasks"] == 1
+    for chunk in (1, 5):
+        table, meta = sweep.run_sweep({**spec, "chunk": chunk}, serial=True)
+        assert meta["n_tasks"] == -(-12 // chunk)
+        _equal({k: v for k, v in table.items() if k != "task"}, {k: v for k, v in ref.items() if k != "task"})
+    assert len(set(np.round(ref["final_error"], 12))) == 12  # every run differs (noise, delay, limits)
 
 
 @pytest.mark.slow
@@ -93,3 +130,51 @@ def test_montecarlo_certification_on_dask_equals_serial():
     info = dask.pop("dask")
     assert info["chunks"] == 3 and info["workers"] == 2
     assert dask == serial
+
+
+SMALL = {"cases": [{"law": "3.9"}], "grid": {"delay": [0.0, 0.02]}, "starts": {"n": 4, "seed": 2},
+         "robot": {"control_period": 0.01, "noise_xy": 0.002}, "t_final": 0.5, "chunk": 2, "study": "small"}
+
+
+def test_interrupted_sweep_resumes_from_its_parts(tmp_path, monkeypatch):
+    """Ctrl-C after two tasks keeps their parts; the same call runs only the other two; same rows as one run."""
+    ref, _ = sweep.run_sweep(SMALL, serial=True)
+    out, calls = str(tmp_path / "ds"), []
+    real = sweep.run_task
+
+    def interrupted(task):
+        calls.append(task["index"])
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(task)
+    monkeypatch.setattr(sweep, "run_task", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run_sweep(SMALL, serial=True, out=out)
+    assert sorted(p.name for p in (tmp_path / "ds").iterdir()) == ["part-000000.parquet", "part-000001.parquet"]
+    calls.clear()
+    table, meta = sweep.run_sweep(SMALL, serial=True, out=out)
+    assert calls == [2, 3] and meta["n_resumed"] == 2 and meta["n_tasks"] == 4
+    _equal(table, ref)
+    cols, stored = sweep.read_parquet(out)
+    _equal({k: list(v) for k, v in cols.items()}, ref)
+    assert stored["spec"] == SMALL and stored["n_tasks"] == 4 and "pputils" in stored["versions"]
+    # a changed spec is refused before anything runs; a raised budget is not a change
+    calls.clear()
+    with pytest.raises(ValueError, match="another sweep spec"):
+        sweep.run_sweep({**SMALL, "t_final": 0.6}, serial=True, out=out)
+    assert sweep.run_sweep({**SMALL, "max_work": 10 ** 9}, serial=True, out=out)[1]["n_resumed"] == 4
+    assert calls == []
+
+
+def test_cli_sweep_resume_and_refusal(tmp_path, capsys):
+    """The JSON on stdout counts the resumed tasks; another spec on the same --out is a one-line error."""
+    out = str(tmp_path / "ds")
+    args = ["sweep", "--law", "3.9", "--grid", "delay=0,0.02", "--robot", "control_period=0.01", "--starts", "2",
+            "--t-final", "0.3", "--serial", "--out", out]
+    assert cli.main(args) == 0 and cli.main(args) == 0
+    printed = capsys.readouterr()
+    first, second = (json.loads("{" + part) for part in printed.out.split("{")[1:])
+    assert first["n_resumed"] == 0 and second["n_resumed"] == second["n_tasks"] == first["n_tasks"]
+    assert printed.err == ""  # no progress bar when stderr is not a terminal
+    assert cli.main(args[:-4] + ["0.4", "--serial", "--out", out]) == 2
+    assert "another sweep spec" in capsys.readouterr().err

@@ -73,6 +73,8 @@ LOOP_WORK = 500
 #: loaded ones. A chapter-4 law over its default 60 s at dt = 1 ms (3.0e7) does not: it needs
 #: t_final <= 47.9 s, or dt = 2 ms.
 MAX_WORK = 24_000_000
+#: controller steps of noise drawn at once per run when each run has its own seed
+NOISE_BLOCK = 256
 
 
 @dataclass(frozen=True)
@@ -103,8 +105,9 @@ class Robot:
     control_period : float or None
         Sample time of the controller (s); None = continuous when nothing else needs
         sampling, else the integration step.
-    seed : int
-        Seed of the noise generator.
+    seed : int or array of int
+        Seed of the noise generator; an array (one seed per run of a batch) gives each run its
+        own generator, so that a run's noise does not depend on the batch it is in.
     """
 
     wheel_radius: float = 0.0975
@@ -118,7 +121,7 @@ class Robot:
     noise_theta: "float | np.ndarray" = 0.0
     delay: "float | np.ndarray" = 0.0
     control_period: float | None = None
-    seed: int = 0
+    seed: "int | np.ndarray" = 0
 
     def with_(self, **changes) -> "Robot":
         """A copy with some attributes changed (``PIONEER_3DX.with_(delay=0.1)``).
@@ -238,7 +241,13 @@ def check_robot(robot: Robot, dt: float, n: int | None = None) -> None:
         raise ValueError(f"robot parameter delay = {robot.delay!r} is too long for the step dt = {dt:g}")
     if np.any(np.abs(d - np.round(d)) > 1e-6):
         raise ValueError(f"robot parameter delay = {robot.delay!r} must be a whole multiple of the step dt = {dt:g}")
-    checks.count(robot.seed, "robot parameter seed", "seed of the noise generator", zero=True)
+    if np.ndim(robot.seed):
+        seeds = np.asarray(robot.seed)
+        if seeds.ndim != 1 or seeds.dtype.kind not in "iu" or np.any(seeds < 0) or len(seeds) != (n or len(seeds)):
+            raise ValueError(f"robot parameter seed must be a non-negative integer or one per run of the batch, "
+                             f"got {robot.seed!r}")
+    else:
+        checks.count(robot.seed, "robot parameter seed", "seed of the noise generator", zero=True)
 
 
 def _check_horizon(robot: Robot, t_final: float) -> None:
@@ -344,7 +353,20 @@ class _Loop:
         self.acc = None if robot.accel_max is None else _col(robot.accel_max, n)
         self.nxy, self.nth = _col(robot.noise_xy, n), _col(robot.noise_theta, n)
         self.dsteps = np.round(_col(robot.delay, n) / dt).astype(int)
-        self.rng = np.random.default_rng(robot.seed)
+        if np.ndim(robot.seed):  # one generator per run, drawn NOISE_BLOCK controller steps at a time
+            self.rng, self.rngs, self.block = None, [np.random.default_rng(int(v)) for v in robot.seed], None
+        else:
+            self.rng = np.random.default_rng(robot.seed)
+
+    def _noise(self, n: int) -> np.ndarray:
+        """Standard normal noise (3, n) of one controller step."""
+        if self.rng is not None:
+            return self.rng.standard_normal((3, n))
+        if self.block is None or self.used == NOISE_BLOCK:
+            self.block = np.stack([g.standard_normal((NOISE_BLOCK, 3)) for g in self.rngs], axis=-1)
+            self.used = 0
+        self.used += 1
+        return self.block[self.used - 1]
 
     # -- pieces
     def _law(self, t: float, y: np.ndarray):
@@ -456,7 +478,7 @@ class _Loop:
                 continue
             # sampled controller
             if k % m_ctl == 0:
-                noise = self.rng.standard_normal((3, n))
+                noise = self._noise(n)
                 meas = y[:3] + noise * np.vstack([self.nxy, self.nxy, self.nth])
                 meas[2] = wrap(meas[2])
                 controller_stops(k, meas)

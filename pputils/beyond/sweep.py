@@ -1,8 +1,8 @@
 """Grid and Monte Carlo sweeps of :func:`pputils.beyond.robot.simulate_robot_batch`, serially or on Dask.
 
 Not part of the core: ``import pputils`` does not import this module, and this module
-imports Dask (``dask.distributed``) only inside :func:`run_sweep` when a cluster is used,
-and pyarrow only in :func:`write_parquet` / :func:`read_parquet`.
+imports Dask (``dask.distributed``) only inside :func:`run_tasks` when a cluster is used,
+pyarrow only where Parquet is written or read, and tqdm only for a progress bar on a terminal.
 
 A *spec* is a plain dict (JSON on the command line)::
 
@@ -33,22 +33,31 @@ naming the entry): each case is ``{"law": key, "reference": name (optional), "pa
 {name: number} (optional)}`` with a known law key, a reference that law takes and parameter
 names the law knows; grid entries are non-empty lists of numbers (or null as above).
 
-The work is cut into tasks, one per (case, law-parameter combination, chunk of robot
-combinations); a task is one vectorized batch over its robot combinations x starts. Each
-task's noise seed is ``seed + task index``, so the rows do not depend on where or in
-which order the tasks ran: a sweep on a cluster equals the same sweep run serially.
+The work is cut into tasks (:func:`expand`): per case and law-parameter combination, the runs
+(robot combinations x starts, combination-major) are cut into chunks of :func:`task_size` runs,
+each one vectorized robot batch: the largest batch within the per-task budget
+:data:`pputils.beyond.robot.MAX_WORK`, cut smaller so that a sweep makes at least
+:data:`MIN_TASKS` tasks (never below :data:`MIN_RUNS` runs); the spec's ``chunk`` caps the runs
+per task. Combinations whose fixed robot attributes differ (``control_period``,
+``saturation``, ...) are never in one batch. The per-task budget is the sweep's own business;
+the user's is the whole sweep's: the sum of the tasks' work (:func:`pputils.beyond.robot.run_work`)
+must fit ``max_work`` (a spec key or an argument of :func:`run_sweep`, default
+:data:`SWEEP_MAX_WORK`), checked before the random starts are drawn.
 
-Work budget: every task is one robot batch, whose work (steps x (LOOP_WORK + columns), see
-:func:`pputils.beyond.robot.run_work`) must fit :data:`pputils.beyond.robot.MAX_WORK`; :func:`expand` checks
-every task before any runs and refuses the spec with a ``ValueError`` naming the task and what
-to change (a smaller ``chunk``, fewer starts, a shorter ``t_final`` or a larger ``dt``).
-The whole sweep has a budget too: the sum of the tasks' work must fit ``max_work`` (a spec key
-or an argument of :func:`run_sweep`, default :data:`SWEEP_MAX_WORK`), also checked up front,
-before the random starts are drawn.
+The rows do not depend on the cut, on where or in which order the tasks ran: each run's noise
+generator is seeded from (``seed``, its start), so the runs from one start see the same noise
+in every combination (common random numbers), and the choices that change how a batch is
+integrated are made for the whole group of combinations (see :func:`_groups`). A sweep on a
+cluster equals the same sweep run serially.
 
-The result is a table, one row per (case, combination, start), with the settings in its
-columns and the per-run summary of :class:`pputils.beyond.robot.RobotBatch`; the spec and the
-package versions are stored beside it (Parquet schema metadata under ``pputils_sweep``).
+Results (:func:`run_sweep` with ``out``, ``--out`` on the command line): a Parquet dataset, one
+part file per task written as soon as it ends, the spec, the package versions and the task
+count in each part's metadata (schema key ``pputils_sweep``). The same command with the same
+``out`` reads the parts already there and runs only the others; a directory written by another
+spec or version is refused. Ctrl-C or a killed worker loses at most the tasks in flight (Dask
+runs a dead worker's task again on another). The result is a table, one row per (case,
+combination, start), with the settings in its columns and the per-run summary of
+:class:`pputils.beyond.robot.RobotBatch`.
 """
 from __future__ import annotations
 
@@ -63,18 +72,20 @@ import numpy as np
 from .. import checks
 from ..registry import law_and_reference
 from ..verification.batch import check_poses
-from .robot import MAX_WORK, PIONEER_3DX, Robot, check_work, run_work, simulate_robot_batch
+from .robot import LOOP_WORK, MAX_WORK, PIONEER_3DX, Robot, run_work, simulate_robot_batch
 from ..verification.montecarlo import MAX_POSES
 
-__all__ = ["expand", "run_task", "run_sweep", "write_parquet", "read_parquet", "ROBOT_FIELDS", "SWEEP_MAX_WORK"]
+__all__ = ["expand", "task_size", "run_task", "run_tasks", "run_sweep", "write_part", "write_parquet", "read_parquet", "ROBOT_FIELDS", "SWEEP_MAX_WORK"]
 
 ROBOT_FIELDS = tuple(f.name for f in fields(Robot))
 #: robot attributes that may vary across the columns of one batch
 VECTOR_FIELDS = ("wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy", "noise_theta", "delay")
 #: grid names that are shorthands for several robot attributes
 SHORTHANDS = ("speed_scale", "noise")
-#: robot combinations per task (one batch)
-CHUNK = 8
+#: tasks a sweep is cut into at least (when it has MIN_TASKS x MIN_RUNS runs), so that workers share it
+MIN_TASKS = 8
+#: fewest runs per task the cut makes: below it the loop's fixed price per step (LOOP_WORK) dominates
+MIN_RUNS = 64
 #: robot attributes (and shorthands) for which null means 0: no delay, no lag, no noise
 ZERO_WHEN_OFF = ("delay", "tau", "noise_xy", "noise_theta", "noise")
 #: robot attributes (and shorthands) for which null means "no limit" / continuous control
@@ -139,7 +150,8 @@ def _check_spec(spec: dict, max_work=None) -> dict:
         checks.count(starts["seed"], "starts.seed", "seed of the random starts", zero=True)
     if "box" in starts:
         checks.positive(starts["box"], "starts.box")
-    chunk = checks.count(spec.get("chunk", CHUNK), "chunk", "robot combinations per task")
+    chunk = spec.get("chunk")
+    chunk = None if chunk is None else int(checks.count(chunk, "chunk", "runs per task"))
     seed = checks.count(spec.get("seed", 0), "seed", "noise seed of the first task", zero=True)
     if max_work is None:
         max_work = spec.get("max_work", SWEEP_MAX_WORK)
@@ -152,7 +164,7 @@ def _check_spec(spec: dict, max_work=None) -> dict:
             "dt": checks.positive(spec.get("dt", 1e-3), "dt"),
             "goal_tol": checks.nonnegative(spec.get("goal_tol", 1e-3), "goal_tol"),
             "r_stop": checks.nonnegative(spec.get("r_stop", 1e-3), "r_stop"),
-            "seed": int(seed), "study": study, "chunk": int(chunk), "max_work": int(max_work)}
+            "seed": int(seed), "study": study, "chunk": chunk, "max_work": int(max_work)}
 
 
 def _check_case(case, index: int) -> dict:
@@ -255,14 +267,15 @@ def expand(spec: dict, max_work: int | None = None) -> list[dict]:
     Returns
     -------
     list of dict
-        One task per (case, law-parameter combination, chunk of robot combinations).
+        One task per (case, law-parameter combination, run of robot combinations the same
+        batch can hold, chunk of its runs); see :func:`task_size`.
 
     Raises
     ------
     ValueError
-        For a bad spec (the entry is named), a task over :data:`pputils.beyond.robot.MAX_WORK`, a
-        sweep over ``max_work`` (both checked before any start is drawn), or random starts
-        the sampler cannot find (:func:`pputils.verification.montecarlo.sample_poses`).
+        For a bad spec (the entry is named), a sweep over ``max_work`` (checked before any
+        start is drawn), or random starts the sampler cannot find
+        (:func:`pputils.verification.montecarlo.sample_poses`).
     """
     s = _check_spec(spec, max_work)
     robot_names = [n for n in s["grid"] if n in ROBOT_FIELDS or n in SHORTHANDS]
@@ -275,21 +288,118 @@ def expand(spec: dict, max_work: int | None = None) -> list[dict]:
             law_and_reference(case["law"], case.get("reference"), dict(zip(law_names, law_combos[0])))
         except ValueError as exc:
             raise ValueError(f"sweep grid, case {ci}: {exc}") from None
-    _check_sweep_work(s, len(robot_combos), len(law_combos), n_starts)
+    n_runs = len(s["cases"]) * len(law_combos) * len(robot_combos) * n_starts
+    _check_sweep_work(s, len(robot_combos), len(law_combos), n_starts, n_runs)
+    groups = _groups(robot_names, robot_combos, s)
     tasks = []
     for ci, case in enumerate(s["cases"]):
         q0s = _starts(case, s["starts"])
+        size = task_size(_t_final(case, s), s["dt"], n_runs, s["chunk"])
         for lc in law_combos:
             params = {**case.get("params", {}), **dict(zip(law_names, lc))}
-            _check_task_work(case, q0s, s, min(s["chunk"], len(robot_combos)), len(tasks))
-            for j in range(0, len(robot_combos), s["chunk"]):
-                tasks.append({"index": len(tasks), "case": ci, "law": case["law"], "reference": case.get("reference"),
-                              "params": params, "law_grid": dict(zip(law_names, lc)),
-                              "robot_names": robot_names, "robot_combos": robot_combos[j:j + s["chunk"]],
-                              "robot": s["robot"], "q0s": q0s.tolist(), "t_final": s["t_final"], "dt": s["dt"],
-                              "goal_tol": s["goal_tol"], "r_stop": s["r_stop"], "seed": s["seed"] + len(tasks),
-                              "study": s["study"]})
+            for robot, vector, members in groups:
+                runs = [(c, i) for c in members for i in range(len(q0s))]
+                for j in range(0, len(runs), size):
+                    part = runs[j:j + size]
+                    tasks.append({"index": len(tasks), "case": ci, "law": case["law"],
+                                  "reference": case.get("reference"), "params": params,
+                                  "law_grid": dict(zip(law_names, lc)), "robot_names": robot_names,
+                                  "robot": robot, "vector": vector, "combos": [robot_combos[c] for c, _ in part],
+                                  "starts": [i for _, i in part], "q0s": [q0s[i].tolist() for _, i in part],
+                                  "seeds": [_start_seed(s["seed"], i) for _, i in part], "t_final": s["t_final"],
+                                  "dt": s["dt"], "goal_tol": s["goal_tol"], "r_stop": s["r_stop"],
+                                  "study": s["study"]})
     return tasks
+
+
+def task_size(t_final: float, dt: float, n_runs: int, chunk: int | None = None) -> int:
+    """Runs per task of a sweep of ``n_runs`` runs over ``t_final`` s at the step ``dt``.
+
+    The largest batch within the per-task budget :data:`pputils.beyond.robot.MAX_WORK`
+    (``steps x (LOOP_WORK + runs)``, at least one run), cut so that the sweep makes at least
+    :data:`MIN_TASKS` tasks, but never below :data:`MIN_RUNS` runs (the loop's fixed price per
+    step would dominate); ``chunk`` (the spec's) caps it further.
+
+    Parameters
+    ----------
+    t_final, dt : float
+        Horizon and step of the case's runs (s).
+    n_runs : int
+        Runs of the whole sweep.
+    chunk : int, optional
+        At most this many runs per task.
+
+    Returns
+    -------
+    int
+        Runs per task (>= 1).
+    """
+    fit = max(1, MAX_WORK // int(round(t_final / dt)) - LOOP_WORK)
+    size = min(fit, max(MIN_RUNS, -(-n_runs // MIN_TASKS)))
+    return max(1, min(size, chunk or size))
+
+
+def _start_seed(seed: int, start: int) -> int:
+    """Noise seed of every run from start ``start``: the same whatever task the run is in."""
+    return int(np.random.SeedSequence([seed, start]).generate_state(1)[0])
+
+
+def _groups(names: list, combos: list, s: dict) -> list[tuple[dict, list, list]]:
+    """Consecutive robot combinations one batch can hold: (fixed attributes, per-run names, members).
+
+    A batch holds one value of each attribute outside :data:`VECTOR_FIELDS`. The choices that
+    change the integration of a whole batch are made here, for the group, so that they do not
+    depend on how the group is cut into tasks: a limit that is off in some combinations is an
+    infinite one, and a group in which any combination needs a sampled controller runs
+    sampled throughout (``control_period`` = ``dt``, as :class:`pputils.beyond.robot.Robot`
+    does by default).
+    """
+    values = []
+    for combo in combos:
+        vals = {}
+        for name, value in zip(names, combo):
+            vals.update(_robot_values(name, value))
+        values.append(vals)
+    runs: list[list] = []
+    for c, vals in enumerate(values):
+        key = repr(sorted((k, v) for k, v in vals.items() if k not in VECTOR_FIELDS))
+        if runs and runs[-1][0] == key:
+            runs[-1][1].append(c)
+        else:
+            runs.append([key, [c]])
+    out = []
+    for _, members in runs:
+        robot = dict(s["robot"])
+        robot.update({k: v for k, v in values[members[0]].items() if k not in VECTOR_FIELDS})
+        cols = {k: [values[c].get(k, robot.get(k)) for c in members]
+                for k in sorted({k for c in members for k in values[c] if k in VECTOR_FIELDS})}
+        robot.update({k: None for k, col in cols.items() if all(v is None for v in col)})
+        vector = [k for k, col in cols.items() if any(v is not None for v in col)]
+        probe = dict(robot, **{k: np.asarray([math.inf if v is None else v for v in cols[k]]) for k in vector})
+        if robot.get("control_period") is None and Robot(**probe).sampled:
+            robot["control_period"] = s["dt"]
+        out.append((robot, vector, members))
+    return out
+
+
+def _check_sweep_work(s: dict, n_robot: int, n_law: int, n_starts: int, n_runs: int | None = None) -> None:
+    """``ValueError`` stating the total and the limit when the sweep's work is over ``max_work``."""
+    n_runs = n_runs or len(s["cases"]) * n_law * n_robot * n_starts
+    total = 0
+    for case in s["cases"]:
+        t_final = _t_final(case, s)
+        if not t_final / s["dt"] < 2.0 ** 62:
+            raise ValueError(f"t_final = {t_final:g} s at dt = {s['dt']:g} s is too many steps for a sweep")
+        runs = n_law * n_robot * n_starts
+        size = task_size(t_final, s["dt"], n_runs, s["chunk"])
+        total += (runs // size) * run_work(t_final, s["dt"], size) + run_work(t_final, s["dt"], runs % size) * (
+            runs % size > 0)
+    if total > s["max_work"]:
+        raise ValueError(
+            f"the sweep is {total:.3g} pose-steps of work ({len(s['cases'])} case(s) x {n_law} law-parameter "
+            f"combination(s) x {n_robot} robot combination(s) x {n_starts} start(s)), over its budget max_work = "
+            f"{s['max_work']:.3g} (default SWEEP_MAX_WORK = {SWEEP_MAX_WORK:.3g}, ~4 min on 2 cores): fewer grid "
+            "values or starts, a shorter t_final or a larger dt cut it, or raise max_work (--max-work)")
 
 
 def _t_final(case: dict, s: dict) -> float:
@@ -300,77 +410,43 @@ def _t_final(case: dict, s: dict) -> float:
     return float(law.t_final[reference or "none"])
 
 
-def _check_sweep_work(s: dict, n_robot: int, n_law: int, n_starts: int) -> None:
-    """``ValueError`` stating the total and the limit when the sweep's work is over ``max_work``."""
-    chunk = s["chunk"]
-    total = 0
-    for case in s["cases"]:
-        t_final = _t_final(case, s)
-        if not t_final / s["dt"] < 2.0 ** 62:
-            raise ValueError(f"t_final = {t_final:g} s at dt = {s['dt']:g} s is too many steps for a sweep")
-        per_law = sum(run_work(t_final, s["dt"], min(chunk, n_robot - j) * n_starts) for j in range(0, n_robot, chunk))
-        total += n_law * per_law
-    if total > s["max_work"]:
-        raise ValueError(
-            f"the sweep is {total:.3g} pose-steps of work ({len(s['cases'])} case(s) x {n_law} law-parameter "
-            f"combination(s) x {n_robot} robot combination(s) x {n_starts} start(s)), over its budget max_work = "
-            f"{s['max_work']:.3g} (default SWEEP_MAX_WORK = {SWEEP_MAX_WORK:.3g}, ~4 min on 2 cores): fewer grid "
-            "values or starts, a shorter t_final or a larger dt cut it, or raise max_work (--max-work)")
-
-
-def _check_task_work(case: dict, q0s: np.ndarray, s: dict, n_combos: int, index: int) -> None:
-    """``ValueError`` naming the task when its robot batch would be over :data:`pputils.beyond.robot.MAX_WORK`."""
-    t_final = _t_final(case, s)
-    try:
-        check_work(t_final, s["dt"], n_combos * len(q0s), MAX_WORK)
-    except ValueError as exc:
-        raise ValueError(f"sweep task {index} (law {case['law']}, {n_combos} robot combination(s) x {len(q0s)} "
-                         f"start(s)): {exc}; a smaller 'chunk' or fewer starts cut the task") from None
-
-
 def run_task(task: dict) -> dict:
-    """Run one task: returns its rows as a dict of equal-length column lists."""
-    q0s = np.asarray(task["q0s"], dtype=float)
-    n_s = q0s.shape[0]
-    combos = task["robot_combos"]
-    n_c = len(combos)
-    base = dict(task["robot"])
-    # per-column robot attributes: combos x starts, combo-major
-    per_col: dict = {}
-    for ci, combo in enumerate(combos):
-        vals = {}
+    """Run one task (a dict of :func:`expand`): its rows as a dict of equal-length column lists.
+
+    Parameters
+    ----------
+    task : dict
+        One task of :func:`expand`.
+
+    Returns
+    -------
+    dict
+        Column name -> list, one entry per run of the task.
+    """
+    Q = np.asarray(task["q0s"], dtype=float).reshape(-1, 3)
+    n = len(Q)
+    attrs = dict(task["robot"])
+    per_run = [{} for _ in range(n)]
+    for k, combo in enumerate(task["combos"]):
         for name, value in zip(task["robot_names"], combo):
-            vals.update(_robot_values(name, value))
-        for name, value in vals.items():
-            per_col.setdefault(name, [None] * n_c)[ci] = value
-    attrs = dict(base)
-    for name, values in per_col.items():
-        if name not in VECTOR_FIELDS:
-            if len(set(map(repr, values))) > 1:
-                raise ValueError(f"robot attribute {name} cannot vary inside one batch; put it in 'cases' or "
-                                 "use chunk = 1")
-            attrs[name] = values[0]
-            continue
-        if name in ("wheel_speed_max", "omega_max", "accel_max"):
-            if all(v is None for v in values):
-                attrs[name] = None
-                continue
-            values = [math.inf if v is None else v for v in values]  # None (off) is an infinite limit
-        attrs[name] = np.repeat(np.asarray(values, dtype=float), n_s)
-    attrs["seed"] = int(task["seed"])
-    robot = Robot(**attrs)
-    Q = np.tile(q0s, (n_c, 1))
-    res = simulate_robot_batch(task["law"], Q, robot, task["t_final"], reference=task["reference"], dt=task["dt"],
-                               goal_tol=task["goal_tol"], r_stop=task["r_stop"], **task["params"])
-    n = n_c * n_s
+            per_run[k].update(_robot_values(name, value))
+    for name in task["vector"]:
+        col = [v.get(name, attrs.get(name)) for v in per_run]
+        attrs[name] = np.asarray([math.inf if v is None else v for v in col], dtype=float)
+    noisy = any(np.any(np.asarray(attrs.get(k, 0.0) or 0.0) > 0) for k in ("noise_xy", "noise_theta"))
+    attrs["seed"] = np.asarray(task["seeds"], dtype=np.uint64) if noisy else 0
+    t_final = _t_final(task, {"t_final": task["t_final"]})
+    res = simulate_robot_batch(task["law"], Q, Robot(**attrs), t_final, reference=task["reference"],
+                               dt=task["dt"], goal_tol=task["goal_tol"], r_stop=task["r_stop"],
+                               max_work=max(MAX_WORK, run_work(t_final, task["dt"], n)), **task["params"])
     rows: dict = {"study": [task["study"]] * n, "task": [task["index"]] * n, "case": [task["case"]] * n,
                   "law": [task["law"]] * n, "reference": [task["reference"] or ""] * n,
-                  "start": list(range(n_s)) * n_c, "x0": Q[:, 0].tolist(), "y0": Q[:, 1].tolist(),
+                  "start": list(task["starts"]), "x0": Q[:, 0].tolist(), "y0": Q[:, 1].tolist(),
                   "theta0": Q[:, 2].tolist()}
     for name, value in task["law_grid"].items():
         rows[name] = [float(value)] * n
     for k, name in enumerate(task["robot_names"]):
-        rows[name] = [float("nan") if c[k] is None else float(c[k]) for c in combos for _ in range(n_s)]
+        rows[name] = [float("nan") if c[k] is None else float(c[k]) for c in task["combos"]]
     for name, col in res.as_columns().items():
         arr = np.asarray(col)
         rows[name] = arr.astype(bool).tolist() if arr.dtype == bool else arr.astype(float).tolist()
@@ -391,36 +467,108 @@ def _concat(parts: list[dict]) -> dict:
     return out
 
 
-def _map(fn, items: list, scheduler: str | None, workers: int | None, serial: bool, threads_per_worker: int,
-         processes: bool) -> tuple[list, dict]:
+def _progress(total: int, desc: str, show: bool | None):
+    """A tqdm bar on stderr when it is a terminal (``show=None``), else a no-op with the same ``update``."""
+    import sys
+    if show is None:
+        show = sys.stderr.isatty()
+    if show:
+        try:
+            from tqdm import tqdm
+            return tqdm(total=total, desc=desc, unit="task", file=sys.stderr, leave=False)
+        except ImportError:  # the optional progress bar
+            pass
+    return _NoBar()
+
+
+class _NoBar:
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def run_tasks(fn, items: list, scheduler: str | None = None, workers: int | None = None, serial: bool = False,
+              threads_per_worker: int = 1, processes: bool = True, done=None, progress: bool | None = None,
+              desc: str = "tasks") -> tuple[list, dict]:
     """``[fn(item) for item in items]``, in this process (``serial``) or on Dask; and where it ran.
 
-    Without ``scheduler`` a ``distributed.LocalCluster`` on loopback only: worker processes over
-    tcp on 127.0.0.1, or threads in this process (``processes=False``, inproc); it is closed after.
+    The task path shared by the sweeps and the Monte Carlo certification.
+
+    Parameters
+    ----------
+    fn : callable
+        Run on each item (picklable, as the items).
+    items : list
+        The tasks.
+    scheduler : str, optional
+        Address of a running Dask scheduler; default (unless ``serial``): a
+        ``distributed.LocalCluster`` on loopback (worker processes over tcp on 127.0.0.1, or
+        threads in this process with ``processes=False``), closed after.
+    workers, threads_per_worker, processes : optional
+        Of the local cluster (default 2 workers of 1 thread).
+    serial : bool
+        Run in this process, one item after the other.
+    done : callable, optional
+        Called as ``done(k, result)`` as soon as item ``k`` finishes (in this process).
+    progress : bool, optional
+        Show a progress bar on stderr (default: when stderr is a terminal).
+    desc : str
+        Label of the progress bar.
+
+    Returns
+    -------
+    results : list
+        ``fn(item)`` for each item, in the order of ``items``.
+    where : dict
+        ``mode`` (serial, local, scheduler) and ``workers``.
+
+    A worker that dies mid-task has its task run again on another (Dask retries it); an
+    interrupt (Ctrl-C) cancels what is in flight, and the items already done have been passed
+    to ``done``.
     """
-    if serial:
-        return [fn(it) for it in items], {"mode": "serial", "workers": 1}
-    from dask.distributed import Client, LocalCluster  # only here: not a core dependency
-    cluster = None
-    if scheduler is None:
-        net = {"host": "127.0.0.1"} if processes else {}
-        cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=threads_per_worker, processes=processes,
-                               dashboard_address="127.0.0.1:0", **net)
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
+    bar = _progress(len(items), desc, progress)
+    out: list = [None] * len(items)
     try:
-        n_workers = len(client.scheduler_info()["workers"])
-        parts = client.gather(client.map(fn, items, pure=False))
+        if serial:
+            for k, it in enumerate(items):
+                out[k] = fn(it)
+                if done is not None:
+                    done(k, out[k])
+                bar.update()
+            return out, {"mode": "serial", "workers": 1}
+        from dask.distributed import Client, LocalCluster, as_completed  # only here: not a core dependency
+        cluster = None
+        if scheduler is None:
+            net = {"host": "127.0.0.1"} if processes else {}
+            cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=threads_per_worker,
+                                   processes=processes, dashboard_address="127.0.0.1:0", **net)
+            client = Client(cluster)
+        else:
+            client = Client(scheduler)
+        try:
+            n_workers = len(client.scheduler_info()["workers"])
+            futures = client.map(fn, items, pure=False, retries=2)
+            index = {f.key: k for k, f in enumerate(futures)}
+            for fut, res in as_completed(futures, with_results=True):
+                k = index[fut.key]
+                out[k] = res
+                if done is not None:
+                    done(k, res)
+                bar.update()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        return out, {"mode": "local" if scheduler is None else "scheduler", "workers": n_workers}
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    return parts, {"mode": "local" if scheduler is None else "scheduler", "workers": n_workers}
+        bar.close()
 
 
 def run_sweep(spec: dict, scheduler: str | None = None, workers: int | None = None, serial: bool = False,
-              threads_per_worker: int = 1, processes: bool = True, max_work: int | None = None) -> tuple[dict, dict]:
+              threads_per_worker: int = 1, processes: bool = True, max_work: int | None = None,
+              out: str | None = None, progress: bool | None = None) -> tuple[dict, dict]:
     """Run a sweep; returns (table as a dict of columns, metadata).
 
     Parameters
@@ -440,27 +588,97 @@ def run_sweep(spec: dict, scheduler: str | None = None, workers: int | None = No
         Budget of the whole sweep in pose-steps (sum of :func:`pputils.beyond.robot.run_work` over
         the tasks); default the spec's ``max_work``, else :data:`SWEEP_MAX_WORK`. A sweep over
         it is refused before anything runs.
+    out : str, optional
+        Directory of a Parquet dataset, one part per task, each written as soon as its task
+        ends (:func:`write_part`). The parts already there are not run again (a sweep that was
+        interrupted resumes); a directory written by another spec or pputils version is refused.
+    progress : bool, optional
+        Progress bar on stderr (default: when stderr is a terminal).
 
     Returns
     -------
     table : dict
         Column name -> list of values, one row per (case, combination, start).
     meta : dict
-        The spec, task and row counts, where it ran, the wall time and the package versions.
+        The spec, task and row counts (``n_resumed``: tasks read back from ``out``), where it
+        ran, the wall time and the package versions.
 
     Raises
     ------
     ValueError
-        For a bad spec or a sweep over its budget (see :func:`expand`).
+        For a bad spec or a sweep over its budget (see :func:`expand`), or an ``out`` that
+        holds another sweep.
     """
     tasks = expand(spec, max_work)
+    stored = {"spec": _spec_key(spec), "versions": _versions(), "n_tasks": len(tasks)}
+    have = _existing_parts(out, stored) if out else {}
+    todo = [t for t in tasks if t["index"] not in have]
     t0 = time.perf_counter()
-    parts, where = _map(run_task, tasks, scheduler, workers, serial, threads_per_worker, processes)
+    write = (lambda k, rows: write_part(rows, stored, out, todo[k]["index"])) if out else None
+    parts, where = run_tasks(run_task, todo, scheduler, workers, serial, threads_per_worker, processes,
+                             done=write, progress=progress, desc="sweep")
     wall = time.perf_counter() - t0
-    table = _concat(parts)
-    meta = {"spec": spec, "n_tasks": len(tasks), "n_rows": len(table["task"]), **where,
-            "wall_s": round(wall, 3), "versions": _versions()}
+    new = {t["index"]: p for t, p in zip(todo, parts)}
+    table = _concat([new[t["index"]] if t["index"] in new else have[t["index"]] for t in tasks])
+    meta = {"spec": spec, "n_tasks": len(tasks), "n_resumed": len(have), "n_rows": len(table["task"]), **where,
+            "wall_s": round(wall, 3), "versions": stored["versions"]}
     return table, meta
+
+
+def _spec_key(spec: dict) -> dict:
+    """The spec as stored (JSON types), without the budget (raising it does not change a row)."""
+    return {k: v for k, v in json.loads(json.dumps(spec)).items() if k != "max_work"}
+
+
+def _part_path(out: str, index: int) -> str:
+    import os
+    return os.path.join(out, f"part-{index:06d}.parquet")
+
+
+def write_part(rows: dict, stored: dict, out: str, index: int) -> None:
+    """Write one task's rows as ``out/part-NNNNNN.parquet`` (atomically: a temporary file, renamed).
+
+    Parameters
+    ----------
+    rows : dict
+        The task's columns (:func:`run_task`).
+    stored : dict
+        Spec, versions and task count, stored as JSON under the schema key ``pputils_sweep``.
+    out : str
+        Directory of the dataset (made if missing).
+    index : int
+        The task's index.
+    """
+    import os
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    os.makedirs(out, exist_ok=True)
+    path = _part_path(out, index)
+    tab = pa.table(rows).replace_schema_metadata({"pputils_sweep": json.dumps({**stored, "task": index},
+                                                                              sort_keys=True)})
+    pq.write_table(tab, path + ".tmp", compression="zstd")
+    os.replace(path + ".tmp", path)
+
+
+def _existing_parts(out: str, stored: dict) -> dict:
+    """Rows of the parts already in ``out`` by task index; ``ValueError`` if they belong to another sweep."""
+    import glob
+    import os
+
+    import pyarrow.parquet as pq
+    have = {}
+    for path in sorted(glob.glob(os.path.join(out, "part-*.parquet"))):
+        tab = pq.read_table(path)
+        meta = json.loads(tab.schema.metadata[b"pputils_sweep"].decode())
+        if meta["spec"] != stored["spec"]:
+            raise ValueError(f"--out {out} holds the parts of another sweep spec ({path}): resuming would mix "
+                             "their rows; give another --out, or delete it to start afresh")
+        if meta["versions"] != stored["versions"]:
+            raise ValueError(f"--out {out} was written with other package versions ({meta['versions']}, now "
+                             f"{stored['versions']}): give another --out, or delete it to start afresh")
+        have[meta["task"]] = tab.to_pydict()
+    return have
 
 
 def _versions() -> dict:
@@ -489,11 +707,25 @@ def write_parquet(table: dict, meta: dict, path: str, stable: bool = True) -> No
 
 
 def read_parquet(path: str) -> tuple[dict, dict]:
-    """(columns as numpy arrays, metadata) of a file written by :func:`write_parquet`."""
+    """(columns as numpy arrays, metadata) of a file of :func:`write_parquet` or a dataset of :func:`run_sweep`.
+
+    Parameters
+    ----------
+    path : str
+        The file, or the directory of part files (read in task order; the metadata is that
+        of its parts, without the part's own ``task``).
+    """
+    import glob
+    import os
+
     import pyarrow.parquet as pq
-    tab = pq.read_table(path)
-    meta = json.loads(tab.schema.metadata[b"pputils_sweep"].decode())
-    cols = {name: np.asarray(tab.column(name).to_numpy(zero_copy_only=False)) for name in tab.column_names}
+    files = sorted(glob.glob(os.path.join(path, "part-*.parquet"))) if os.path.isdir(path) else [path]
+    tabs = [pq.read_table(f) for f in files]
+    meta = json.loads(tabs[0].schema.metadata[b"pputils_sweep"].decode())
+    meta.pop("task", None) if len(files) > 1 or os.path.isdir(path) else None
+    table = _concat([t.to_pydict() for t in tabs])
+    cols = {name: np.asarray([np.nan if v is None else v for v in col]) if None in col else np.asarray(col)
+            for name, col in table.items()}
     return cols, meta
 
 
@@ -522,7 +754,7 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, *, chunk:
     q0s, acc = sample_poses(law, n, seed, reference, **params)
     items = [(law, q0s[i:i + chunk].tolist(), reference, params) for i in range(0, len(q0s), chunk)]
     t0 = time.perf_counter()
-    parts, where = _map(_certify_chunk, items, scheduler, workers, serial, 1, processes)
+    parts, where = run_tasks(_certify_chunk, items, scheduler, workers, serial, 1, processes, desc="certify")
     cat = np.concatenate
     res = {"reached": cat([p["reached"] for p in parts]), "time_to_goal": cat([p["time_to_goal"] for p in parts]),
            "final_error": cat([p["final_error"] for p in parts]), "status": cat([p["status"] for p in parts]),
