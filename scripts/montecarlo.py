@@ -10,6 +10,7 @@ Usage::
     python scripts/montecarlo.py --part 0/2      # half of the work, written to a part file
     python scripts/montecarlo.py --merge 2       # merge the part files into montecarlo.json
     python scripts/montecarlo.py --only poses:3.16 gains:4.17/heating   # recompute some entries
+    python scripts/montecarlo.py --scheduler tcp://HOST:8786   # the certifications' tasks on a Dask cluster
 """
 from __future__ import annotations
 
@@ -37,11 +38,11 @@ def jobs() -> list[tuple]:
     return out
 
 
-def run(job: tuple) -> dict:
+def run(job: tuple, scheduler: str | None = None) -> dict:
     kind, key, ref, seed = job
     t0 = time.time()
     if kind == "poses":
-        res = mc.certify(key, N_POSES, seed, ref)
+        res = mc.certify(key, N_POSES, seed, ref, scheduler=scheduler)
     elif kind == "gains":
         n_draws, per_draw = (N_DRAWS_DFL, PER_DRAW_DFL) if key == "2.19" else (N_DRAWS, PER_DRAW)
         res = mc.gain_study(key, ref, n_draws, per_draw, seed)
@@ -68,6 +69,7 @@ def main() -> None:
     ap.add_argument("--merge", type=int, default=0, help="merge n part files")
     ap.add_argument("--only", nargs="*", default=None, metavar="KIND:KEY[/REF]",
                     help="recompute only these jobs (e.g. poses:3.16 gains:4.17/heating) in the existing file")
+    ap.add_argument("--scheduler", metavar="ADDRESS", help="run the certifications' tasks on this Dask scheduler")
     a = ap.parse_args()
     OUT.parent.mkdir(parents=True, exist_ok=True)
     if a.merge:
@@ -83,7 +85,7 @@ def main() -> None:
         for spec in a.only:
             kind, name = spec.split(":")
             job = next(j for j in jobs() if j[0] == kind and j[1] + (f"/{j[2]}" if j[2] else "") == name)
-            data[{"poses": "poses", "gains": "gains", "map": "maps"}[kind]][name] = run(job)["result"]
+            data[{"poses": "poses", "gains": "gains", "map": "maps"}[kind]][name] = run(job, a.scheduler)["result"]
         OUT.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
         return
     i, n = (int(x) for x in a.part.split("/"))
@@ -94,7 +96,7 @@ def main() -> None:
         todo = todo[i::n]
     items = []
     for j in todo:
-        items.append(run(j))
+        items.append(run(j, a.scheduler))
         if n > 1:   # keep what is done if the run is interrupted
             OUT.with_suffix(f".part{i}.json").write_text(json.dumps(items))
     if n == 1:

@@ -743,13 +743,10 @@ _MC_BAD = [  # (args, kwargs, message): each hung, or raised an undocumented err
 
 
 @pytest.mark.parametrize("args,kwargs,match", _MC_BAD)
-@pytest.mark.parametrize("where", ["montecarlo", "sweep"])
-def test_certify_refuses_bad_arguments_naming_them(where, args, kwargs, match):
-    from pputils.beyond import sweep
+def test_certify_refuses_bad_arguments_naming_them(args, kwargs, match):
     from pputils.verification import montecarlo as mc
-    fn = mc.certify if where == "montecarlo" else (lambda *a, **k: sweep.certify(*a, serial=True, **k))
     with time_limit(), pytest.raises(ValueError, match=match):
-        fn(*args, **kwargs)
+        mc.certify(*args, **kwargs)
 
 
 @pytest.mark.parametrize("kwargs,match", [
@@ -779,23 +776,16 @@ def test_sample_poses_draws_the_same_poses_and_counts_its_budget():
 
 
 @SETTINGS
-@given(tool=st.sampled_from(["montecarlo", "sweep"]), where=st.sampled_from(["n", "seed", "chunk"]),
-       bad=st.one_of(NOT_NUMBERS, st.sampled_from([1.5, 0.0, 2.0])))
-def test_certify_refuses_every_count_that_is_not_an_integer_naming_it(tool, where, bad):
-    """One property for the odd types in the counts of both certify entry points (n, seed; the
-    sweep's chunk); 2.0 is refused too (a count is an int, not a float that happens to be whole)."""
-    from pputils.beyond import sweep
+@given(where=st.sampled_from(["n", "seed", "chunk"]), bad=st.one_of(NOT_NUMBERS, st.sampled_from([1.5, 0.0, 2.0])))
+def test_certify_refuses_every_count_that_is_not_an_integer_naming_it(where, bad):
+    """One property for the odd types in the counts of certify (n, seed, chunk); 2.0 is refused
+    too (a count is an int, not a float that happens to be whole)."""
     from pputils.verification import montecarlo as mc
-    if tool == "montecarlo" and where == "chunk":
-        where = "n"
-    if where == "seed" and type(bad) is int and bad > 0:
-        return  # any non-negative integer is a seed
+    if where in ("seed", "chunk") and type(bad) is int and bad > 0:
+        return  # any non-negative integer is a seed; a chunk over n is one task
     kwargs = {"n": 4, "seed": 0, where: bad}
     with time_limit(), pytest.raises(ValueError) as info:
-        if tool == "montecarlo":
-            mc.certify("3.16", **kwargs)
-        else:
-            sweep.certify("3.16", serial=True, **kwargs)
+        mc.certify("3.16", **kwargs)
     msg = str(info.value)
     assert f"{where} = " in msg and ("integer" in msg or "over the limit" in msg), msg
 

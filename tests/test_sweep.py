@@ -123,13 +123,10 @@ def test_cli_sweep_with_scheduler(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_montecarlo_certification_on_dask_equals_serial():
-    """pputils.beyond.sweep.certify (chunks on a local cluster) gives the serial certification exactly."""
+    """pputils.verification.montecarlo.certify: tasks of 8 poses on a local cluster give the serial certification."""
     from pputils.verification import montecarlo as mc
     serial = mc.certify("3.16c", 24, 3)
-    dask = sweep.certify("3.16c", 24, 3, chunk=8, workers=2, processes=False)
-    info = dask.pop("dask")
-    assert info["chunks"] == 3 and info["workers"] == 2
-    assert dask == serial
+    assert mc.certify("3.16c", 24, 3, chunk=8, workers=2) == serial
 
 
 SMALL = {"cases": [{"law": "3.9"}], "grid": {"delay": [0.0, 0.02]}, "starts": {"n": 4, "seed": 2},
@@ -178,3 +175,13 @@ def test_cli_sweep_resume_and_refusal(tmp_path, capsys):
     assert printed.err == ""  # no progress bar when stderr is not a terminal
     assert cli.main(args[:-4] + ["0.4", "--serial", "--out", out]) == 2
     assert "another sweep spec" in capsys.readouterr().err
+
+
+def test_progress_bar_goes_to_stderr_only(capsys):
+    """Forced on (as on a terminal), the bar is on stderr and the rows are unchanged; stdout stays empty."""
+    spec = {**SMALL, "grid": {}, "starts": {"n": 2, "seed": 2}, "t_final": 0.2, "chunk": 1}
+    quiet, _ = sweep.run_sweep(spec, serial=True)
+    shown, _ = sweep.run_sweep(spec, serial=True, progress=True)
+    out, err = capsys.readouterr()
+    assert out == "" and "sweep" in err and "2/2" in err
+    _equal(quiet, shown)

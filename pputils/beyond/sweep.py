@@ -1,7 +1,7 @@
 """Grid and Monte Carlo sweeps of :func:`pputils.beyond.robot.simulate_robot_batch`, serially or on Dask.
 
 Not part of the core: ``import pputils`` does not import this module, and this module
-imports Dask (``dask.distributed``) only inside :func:`run_tasks` when a cluster is used,
+imports Dask (``dask.distributed``) only in :func:`pputils.tasks.run_tasks` when a cluster is used,
 pyarrow only where Parquet is written or read, and tqdm only for a progress bar on a terminal.
 
 A *spec* is a plain dict (JSON on the command line)::
@@ -72,10 +72,11 @@ import numpy as np
 from .. import checks
 from ..registry import law_and_reference
 from ..verification.batch import check_poses
+from ..tasks import run_tasks
 from .robot import LOOP_WORK, MAX_WORK, PIONEER_3DX, Robot, run_work, simulate_robot_batch
 from ..verification.montecarlo import MAX_POSES
 
-__all__ = ["expand", "task_size", "run_task", "run_tasks", "run_sweep", "write_part", "write_parquet", "read_parquet", "ROBOT_FIELDS", "SWEEP_MAX_WORK"]
+__all__ = ["expand", "task_size", "run_task", "run_sweep", "write_part", "write_parquet", "read_parquet", "ROBOT_FIELDS", "SWEEP_MAX_WORK"]
 
 ROBOT_FIELDS = tuple(f.name for f in fields(Robot))
 #: robot attributes that may vary across the columns of one batch
@@ -467,105 +468,6 @@ def _concat(parts: list[dict]) -> dict:
     return out
 
 
-def _progress(total: int, desc: str, show: bool | None):
-    """A tqdm bar on stderr when it is a terminal (``show=None``), else a no-op with the same ``update``."""
-    import sys
-    if show is None:
-        show = sys.stderr.isatty()
-    if show:
-        try:
-            from tqdm import tqdm
-            return tqdm(total=total, desc=desc, unit="task", file=sys.stderr, leave=False)
-        except ImportError:  # the optional progress bar
-            pass
-    return _NoBar()
-
-
-class _NoBar:
-    def update(self, n: int = 1) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def run_tasks(fn, items: list, scheduler: str | None = None, workers: int | None = None, serial: bool = False,
-              threads_per_worker: int = 1, processes: bool = True, done=None, progress: bool | None = None,
-              desc: str = "tasks") -> tuple[list, dict]:
-    """``[fn(item) for item in items]``, in this process (``serial``) or on Dask; and where it ran.
-
-    The task path shared by the sweeps and the Monte Carlo certification.
-
-    Parameters
-    ----------
-    fn : callable
-        Run on each item (picklable, as the items).
-    items : list
-        The tasks.
-    scheduler : str, optional
-        Address of a running Dask scheduler; default (unless ``serial``): a
-        ``distributed.LocalCluster`` on loopback (worker processes over tcp on 127.0.0.1, or
-        threads in this process with ``processes=False``), closed after.
-    workers, threads_per_worker, processes : optional
-        Of the local cluster (default 2 workers of 1 thread).
-    serial : bool
-        Run in this process, one item after the other.
-    done : callable, optional
-        Called as ``done(k, result)`` as soon as item ``k`` finishes (in this process).
-    progress : bool, optional
-        Show a progress bar on stderr (default: when stderr is a terminal).
-    desc : str
-        Label of the progress bar.
-
-    Returns
-    -------
-    results : list
-        ``fn(item)`` for each item, in the order of ``items``.
-    where : dict
-        ``mode`` (serial, local, scheduler) and ``workers``.
-
-    A worker that dies mid-task has its task run again on another (Dask retries it); an
-    interrupt (Ctrl-C) cancels what is in flight, and the items already done have been passed
-    to ``done``.
-    """
-    bar = _progress(len(items), desc, progress)
-    out: list = [None] * len(items)
-    try:
-        if serial:
-            for k, it in enumerate(items):
-                out[k] = fn(it)
-                if done is not None:
-                    done(k, out[k])
-                bar.update()
-            return out, {"mode": "serial", "workers": 1}
-        from dask.distributed import Client, LocalCluster, as_completed  # only here: not a core dependency
-        cluster = None
-        if scheduler is None:
-            net = {"host": "127.0.0.1"} if processes else {}
-            cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=threads_per_worker,
-                                   processes=processes, dashboard_address="127.0.0.1:0", **net)
-            client = Client(cluster)
-        else:
-            client = Client(scheduler)
-        try:
-            n_workers = len(client.scheduler_info()["workers"])
-            futures = client.map(fn, items, pure=False, retries=2)
-            index = {f.key: k for k, f in enumerate(futures)}
-            for fut, res in as_completed(futures, with_results=True):
-                k = index[fut.key]
-                out[k] = res
-                if done is not None:
-                    done(k, res)
-                bar.update()
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-        return out, {"mode": "local" if scheduler is None else "scheduler", "workers": n_workers}
-    finally:
-        bar.close()
-
-
 def run_sweep(spec: dict, scheduler: str | None = None, workers: int | None = None, serial: bool = False,
               threads_per_worker: int = 1, processes: bool = True, max_work: int | None = None,
               out: str | None = None, progress: bool | None = None) -> tuple[dict, dict]:
@@ -727,41 +629,3 @@ def read_parquet(path: str) -> tuple[dict, dict]:
     cols = {name: np.asarray([np.nan if v is None else v for v in col]) if None in col else np.asarray(col)
             for name, col in table.items()}
     return cols, meta
-
-
-# ----------------------------------------------------------------------------- Monte Carlo certification
-
-def _certify_chunk(args: tuple) -> dict:
-    law, q0s, reference, params = args
-    from ..verification.montecarlo import run_batch
-    return run_batch(law, np.asarray(q0s, dtype=float), reference, **params)
-
-
-def certify(law: str, n: int, seed: int, reference: str | None = None, *, chunk: int = 250,
-            scheduler: str | None = None, workers: int | None = None, serial: bool = False,
-            processes: bool = True, **params) -> dict:
-    """:func:`pputils.verification.montecarlo.certify` with the poses cut into chunks run on Dask.
-
-    The same seeded poses as the serial certification; each chunk is one
-    :func:`~pputils.verification.montecarlo.run_batch` on a worker, and the statistics are
-    computed from the joined per-pose arrays (the batch integrator advances each pose with
-    its own step, so a pose's result does not depend on the chunk it is in; the tests check
-    the equality). Returns the certification dict plus ``"dask"``: mode, workers, wall time.
-    """
-    from ..verification.montecarlo import check_arguments, rounded, sample_poses, statistics
-    L, ref, _ = check_arguments(law, reference, params, bounded=True)
-    chunk = checks.count(chunk, "chunk", "poses per Dask task")
-    q0s, acc = sample_poses(law, n, seed, reference, **params)
-    items = [(law, q0s[i:i + chunk].tolist(), reference, params) for i in range(0, len(q0s), chunk)]
-    t0 = time.perf_counter()
-    parts, where = run_tasks(_certify_chunk, items, scheduler, workers, serial, 1, processes, desc="certify")
-    cat = np.concatenate
-    res = {"reached": cat([p["reached"] for p in parts]), "time_to_goal": cat([p["time_to_goal"] for p in parts]),
-           "final_error": cat([p["final_error"] for p in parts]), "status": cat([p["status"] for p in parts]),
-           "min_margin": {k: cat([p["min_margin"][k] for p in parts]) for k in parts[0]["min_margin"]},
-           "violated": {k: cat([p["violated"][k] for p in parts]) for k in parts[0]["violated"]}}
-    bins = np.linspace(0.0, L.t_final[ref or "none"], 31)
-    out = statistics(res, q0s, bins)
-    out.update({"law": law, "reference": reference, "seed": seed, "acceptance": rounded(acc)})
-    out["dask"] = {**where, "wall_s": round(time.perf_counter() - t0, 3), "chunks": len(items)}
-    return out

@@ -255,6 +255,12 @@ def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: in
             "violated": {k: cat([b.violated[k] for b in parts]) for k in parts[0].violated}}
 
 
+def _run_task(item: tuple) -> dict:
+    """One task of :func:`certify`: :func:`run_batch` of its poses."""
+    law, q0s, reference, params = item
+    return run_batch(law, q0s, reference, **params)
+
+
 # ----------------------------------------------------------------------------- statistics
 
 def rounded(x: float, nd: int = 4):
@@ -310,8 +316,15 @@ def statistics(res: dict, q0s: np.ndarray, bins: np.ndarray | None = None) -> di
     return out
 
 
-def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None, **params) -> dict:
+def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None, *, chunk: int = 500,
+            scheduler: str | None = None, workers: int | None = None, progress: bool | None = None,
+            **params) -> dict:
     """Seeded poses, batch simulation and :func:`statistics` for one bounded law.
+
+    The poses are cut into tasks of ``chunk`` poses, each one :func:`run_batch`, run through
+    the task path of the sweeps (:func:`pputils.tasks.run_tasks`): in this process by default,
+    on a Dask cluster with ``scheduler`` or ``workers``. Each pose is integrated with its own
+    step, so neither the cut nor the place a task ran changes a number.
 
     Parameters
     ----------
@@ -325,6 +338,14 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None
         Reference generator of a chapter-4 law (default heating).
     bins : array_like, optional
         Edges of the time-to-goal histogram (default 30 bins over the law's horizon).
+    chunk : int
+        Poses per task.
+    scheduler : str, optional
+        Address of a running Dask scheduler to run the tasks on.
+    workers : int, optional
+        Without ``scheduler``: run on a local Dask cluster of this many worker processes.
+    progress : bool, optional
+        Progress bar on stderr (default: when stderr is a terminal).
     **params
         Law parameters (default: the law's).
 
@@ -346,8 +367,15 @@ def certify(law: str, n: int, seed: int, reference: str | None = None, bins=None
         if edges.size < 2 or not np.all(np.isfinite(edges)) or not np.all(np.diff(edges) > 0):
             raise ValueError(f"bins must be at least 2 increasing finite histogram edges (s), got {bins!r}")
         bins = edges
+    chunk = checks.count(chunk, "chunk", "poses per task")
     q0s, acc = sample_poses(law, n, seed, reference, **params)
-    res = run_batch(law, q0s, reference, **params)
+    from ..tasks import run_tasks
+    items = [(law, q0s[i:i + chunk], reference, params) for i in range(0, len(q0s), chunk)]
+    parts, _ = run_tasks(_run_task, items, scheduler, workers, serial=scheduler is None and workers is None,
+                         progress=progress, desc=f"certify {law}")
+    cat = np.concatenate
+    res = {k: cat([p[k] for p in parts]) for k in ("reached", "time_to_goal", "final_error", "status")}
+    res.update({k: {c: cat([p[k][c] for p in parts]) for c in parts[0][k]} for k in ("min_margin", "violated")})
     if bins is None:
         bins = np.linspace(0.0, L.t_final[ref or "none"], 31)
     out = statistics(res, q0s, bins)
