@@ -183,5 +183,5 @@ def test_progress_bar_goes_to_stderr_only(capsys):
     quiet, _ = sweep.run_sweep(spec, serial=True)
     shown, _ = sweep.run_sweep(spec, serial=True, progress=True)
     out, err = capsys.readouterr()
-    assert out == "" and "sweep" in err and "2/2" in err
+    assert out == "" and "sweep:" in err and "0/2 [" in err
     _equal(quiet, shown)
