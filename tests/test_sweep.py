@@ -185,3 +185,57 @@ def test_progress_bar_goes_to_stderr_only(capsys):
     out, err = capsys.readouterr()
     assert out == "" and "sweep:" in err and "0/2 [" in err
     _equal(quiet, shown)
+
+
+@pytest.fixture
+def loopback_cluster(tmp_path):
+    """`dask scheduler` + `dask worker --nworkers 2 --nthreads 1` on 127.0.0.1 (subprocesses); yields the address."""
+    import os
+    import subprocess
+    import sys
+    import time
+    dask, sched = os.path.join(os.path.dirname(sys.executable), "dask"), str(tmp_path / "scheduler.json")
+    log = open(tmp_path / "dask.log", "w")
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                               "--scheduler-file", sched], stdout=log, stderr=log)]
+    try:
+        for _ in range(1200):
+            if os.path.exists(sched):
+                break
+            time.sleep(0.05)
+        procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", sched, "--nworkers", "2", "--nthreads", "1",
+                                       "--host", "127.0.0.1", "--no-dashboard"], stdout=log, stderr=log))
+        with open(sched) as fh:
+            yield json.load(fh)["address"]
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            p.wait(timeout=60)
+
+
+@pytest.mark.slow
+def test_a_worker_killed_mid_sweep_loses_nothing(loopback_cluster, tmp_path):
+    """Kill one of two workers while both run a task: Dask runs its task again elsewhere; rows = serial rows."""
+    import os
+    import signal
+    import threading
+    import time
+
+    from dask.distributed import Client
+    spec = {**SMALL, "grid": {"delay": [0.0, 0.02, 0.05]}, "t_final": 1.0, "chunk": 2}  # 6 tasks of ~0.5 s
+    ref, _ = sweep.run_sweep(spec, serial=True)
+    with Client(loopback_cluster) as client:
+        client.wait_for_workers(2, timeout=120)
+        pids = list(client.run(os.getpid).values())
+    out, killed = tmp_path / "ds", []
+
+    def kill_after_first_part():
+        while not (out.exists() and any(out.glob("part-*.parquet"))):
+            time.sleep(0.01)
+        os.kill(pids[0], signal.SIGKILL)  # both workers are busy: 5 tasks are left
+        killed.append(pids[0])
+    threading.Thread(target=kill_after_first_part, daemon=True).start()
+    table, meta = sweep.run_sweep(spec, scheduler=loopback_cluster, out=str(out))
+    assert killed and meta["mode"] == "scheduler" and meta["n_tasks"] == 6
+    _equal(table, ref)
+    _equal({k: list(v) for k, v in sweep.read_parquet(str(out))[0].items()}, ref)

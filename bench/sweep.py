@@ -1,0 +1,137 @@
+"""Sweep benchmark of issue 22, side by side in one run: ``python -m bench.sweep`` (or ``python -m bench.run --only sweep``).
+
+One sweep (:data:`SPEC`, ~25-30 s serially on this 2-core machine) run three ways: serially in
+this process, on a 2-worker ``distributed.LocalCluster`` (processes, one thread each, started
+before the clock), and on an external ``dask scheduler`` + ``dask worker --nworkers 2
+--nthreads 1`` on 127.0.0.1 (subprocesses). The rows must be identical. The per-task overhead
+is the round trip of the same tasks through the same cluster with the work taken out (each
+task returns its precomputed rows: scheduling, serialization both ways, the result back),
+compared with a task's own time. Prints a table and JSON (``--out FILE`` writes the JSON).
+
+Target: speed-up >= 1.7 on 2 workers, overhead < 5 % of a task's time.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from pputils.beyond import sweep
+
+#: 3.16c on the Pioneer's limits scaled 4 ways x 4 control delays x 50 starts: 800 runs in 8 tasks of 100
+SPEC = {"study": "bench", "cases": [{"law": "3.16c"}],
+        "grid": {"speed_scale": [None, 1.0, 0.5, 0.25], "delay": [0.0, 0.02, 0.05, 0.1]},
+        "starts": {"n": 50, "seed": 7}, "robot": {"control_period": 0.01}}
+
+
+def _same(a: dict, b: dict) -> bool:
+    return list(a) == list(b) and all(
+        np.array_equal(np.asarray(a[k]), np.asarray(b[k]), equal_nan=np.asarray(a[k]).dtype.kind == "f") for k in a)
+
+
+def _echo(item):
+    """A task with the work taken out: its payload in, its rows out."""
+    _task, rows = item
+    return rows
+
+
+def _external(bindir: str, tmp: str):
+    """Start ``dask scheduler`` and ``dask worker --nworkers 2 --nthreads 1`` on loopback; (address, processes)."""
+    sched_file = os.path.join(tmp, "scheduler.json")
+    dask = os.path.join(bindir, "dask")
+    log = open(os.path.join(tmp, "dask.log"), "w")
+    env = {**os.environ, "PYTHONPATH": os.path.dirname(os.path.dirname(os.path.abspath(__file__)))}  # bench importable
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                               "--scheduler-file", sched_file], stdout=log, stderr=log, env=env)]
+    for _ in range(600):
+        if os.path.exists(sched_file):
+            break
+        time.sleep(0.05)
+    procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", sched_file, "--nworkers", "2", "--nthreads",
+                                   "1", "--host", "127.0.0.1", "--no-dashboard"], stdout=log, stderr=log, env=env))
+    with open(sched_file) as fh:
+        address = json.load(fh)["address"]
+    from dask.distributed import Client
+    with Client(address) as c:
+        c.wait_for_workers(2, timeout=120)
+    return address, procs
+
+
+def _load() -> list[float]:
+    return [round(x, 2) for x in os.getloadavg()]
+
+
+def bench_sweep(spec: dict = SPEC) -> dict:
+    """Run :data:`SPEC` serially, on a LocalCluster and on an external scheduler; times, speed-ups, overhead."""
+    from dask.distributed import Client, LocalCluster
+    tasks = sweep.expand(spec)
+    out = {"spec": spec, "n_tasks": len(tasks), "n_rows": sum(len(t["starts"]) for t in tasks),
+           "runs_per_task": [len(t["starts"]) for t in tasks], "load_at_start": _load()}
+    # serial, timing every task
+    times, rows = [], []
+    t0 = time.perf_counter()
+    for t in tasks:
+        s = time.perf_counter()
+        rows.append(sweep.run_task(t))
+        times.append(time.perf_counter() - s)
+    out["serial_s"] = time.perf_counter() - t0
+    out["task_s"] = {"median": float(np.median(times)), "min": min(times), "max": max(times)}
+    serial = sweep._concat(rows)
+    out["row_bytes"] = len(json.dumps(rows[0])) / len(rows[0]["task"])  # as JSON; Parquet (zstd) is smaller
+    print(f"  serial            {out['serial_s']:7.2f} s  ({len(tasks)} tasks, median {out['task_s']['median']:.2f} s)",
+          flush=True)
+    payload = [(t, r) for t, r in zip(tasks, rows)]
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address="127.0.0.1:0")
+        out["local_startup_s"] = time.perf_counter() - t0
+        address, procs = _external(os.path.dirname(sys.executable), tmp)
+        try:
+            for name, addr in (("local", cluster.scheduler_address), ("external", address)):
+                t0 = time.perf_counter()
+                table, meta = sweep.run_sweep(spec, scheduler=addr, progress=False)
+                wall = time.perf_counter() - t0
+                out[name] = {"s": wall, "workers": meta["workers"], "speedup": out["serial_s"] / wall,
+                             "identical": _same(table, serial), "load_after": _load()}
+                with Client(addr) as c:  # the same tasks with the work taken out
+                    n = len(payload)
+                    t0 = time.perf_counter()
+                    for _ in range(5):
+                        c.gather(c.map(_echo, payload, pure=False))
+                    per = (time.perf_counter() - t0) / (5 * n)
+                out[name]["overhead_ms_per_task"] = 1e3 * per
+                out[name]["overhead_fraction"] = per / out["task_s"]["median"]
+                print(f"  {name:9s} 2 wkrs  {wall:7.2f} s  speed-up {out[name]['speedup']:.2f}  identical "
+                      f"{out[name]['identical']}  overhead {1e3 * per:.1f} ms/task "
+                      f"({100 * out[name]['overhead_fraction']:.2f} % of a task)", flush=True)
+        finally:
+            cluster.close()
+            for p in reversed(procs):
+                p.terminate()
+                p.wait(timeout=30)
+    out["load_at_end"] = _load()
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m bench.sweep", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", help="write the JSON here")
+    args = ap.parse_args(argv)
+    res = bench_sweep()
+    text = json.dumps(res, indent=1)
+    print(text)
+    if args.out:
+        with open(args.out, "w") as fh:
+            fh.write(text + "\n")
+    return 0 if all(res[k]["identical"] for k in ("local", "external")) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
