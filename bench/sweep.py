@@ -49,18 +49,32 @@ def _external(bindir: str, tmp: str):
     env = {**os.environ, "PYTHONPATH": os.path.dirname(os.path.dirname(os.path.abspath(__file__)))}  # bench importable
     procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                                "--scheduler-file", sched_file], stdout=log, stderr=log, env=env)]
-    for _ in range(600):
-        if os.path.exists(sched_file):
-            break
-        time.sleep(0.05)
-    procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", sched_file, "--nworkers", "2", "--nthreads",
-                                   "1", "--host", "127.0.0.1", "--no-dashboard"], stdout=log, stderr=log, env=env))
-    with open(sched_file) as fh:
-        address = json.load(fh)["address"]
-    from dask.distributed import Client
-    with Client(address) as c:
-        c.wait_for_workers(2, timeout=120)
+    try:
+        address = _address(sched_file)
+        procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", sched_file, "--nworkers", "2",
+                                       "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard"],
+                                      stdout=log, stderr=log, env=env))
+        from dask.distributed import Client
+        with Client(address) as c:
+            c.wait_for_workers(2, timeout=300)
+    except BaseException:
+        for p in reversed(procs):
+            p.terminate()
+        raise
     return address, procs
+
+
+def _address(sched_file: str, timeout: float = 300.0) -> str:
+    """The address in a scheduler file, once the scheduler has written it whole."""
+    t0 = time.perf_counter()
+    while True:
+        try:
+            with open(sched_file) as fh:
+                return json.load(fh)["address"]
+        except (OSError, ValueError, KeyError):
+            if time.perf_counter() - t0 > timeout:
+                raise
+            time.sleep(0.05)
 
 
 def _load() -> list[float]:
@@ -83,11 +97,18 @@ def bench_sweep(spec: dict = SPEC) -> dict:
     out["serial_s"] = time.perf_counter() - t0
     out["task_s"] = {"median": float(np.median(times)), "min": min(times), "max": max(times)}
     serial = sweep._concat(rows)
-    out["row_bytes"] = len(json.dumps(rows[0])) / len(rows[0]["task"])  # as JSON; Parquet (zstd) is smaller
-    print(f"  serial            {out['serial_s']:7.2f} s  ({len(tasks)} tasks, median {out['task_s']['median']:.2f} s)",
-          flush=True)
+    from pputils.beyond.robot import run_work
+    out["task_work"] = [run_work(6.0, 1e-3, len(t["starts"])) for t in tasks]  # 3.16c's horizon: 6 s at 1 ms
+    out["pose_steps_per_s"] = sum(out["task_work"]) / sum(times)
+    print(f"  serial            {out['serial_s']:7.2f} s  ({len(tasks)} tasks, median {out['task_s']['median']:.2f} s, "
+          f"{out['pose_steps_per_s']:.3g} pose-steps/s)", flush=True)
     payload = [(t, r) for t, r in zip(tasks, rows)]
     with tempfile.TemporaryDirectory() as tmp:
+        for t, r in zip(tasks, rows):  # the dataset as --out writes it: bytes per row on disk
+            sweep.write_part(r, {"spec": spec}, os.path.join(tmp, "ds"), t["index"])
+        size = sum(os.path.getsize(os.path.join(tmp, "ds", f)) for f in os.listdir(os.path.join(tmp, "ds")))
+        out["parquet_bytes_per_row"] = size / out["n_rows"]
+        out["parquet_bytes_per_part"] = size / len(tasks)
         t0 = time.perf_counter()
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address="127.0.0.1:0")

@@ -199,14 +199,16 @@ def loopback_cluster(tmp_path):
     procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                                "--scheduler-file", sched], stdout=log, stderr=log)]
     try:
-        for _ in range(1200):
-            if os.path.exists(sched):
+        for _ in range(6000):  # until the scheduler has written its file whole
+            try:
+                with open(sched) as fh:
+                    address = json.load(fh)["address"]
                 break
-            time.sleep(0.05)
+            except (OSError, ValueError):
+                time.sleep(0.05)
         procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", sched, "--nworkers", "2", "--nthreads", "1",
                                        "--host", "127.0.0.1", "--no-dashboard"], stdout=log, stderr=log))
-        with open(sched) as fh:
-            yield json.load(fh)["address"]
+        yield address
     finally:
         for p in reversed(procs):
             p.terminate()
