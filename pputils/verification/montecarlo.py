@@ -242,12 +242,17 @@ def run_batch(law: str, q0s: np.ndarray, reference: str | None = None, chunk: in
     Uses :func:`pputils.verification.batch.simulate_batch` in chunks of ``chunk`` poses (or the slow
     fallback when that module is missing). Each pose is integrated with its own step, so the
     chunk size does not change the numbers; 500 poses keep every chunk well inside the batch's
-    default work budget (:data:`pputils.verification.batch.MAX_WORK`).
+    default work budget (:data:`pputils.verification.batch.MAX_WORK`). With several chunks and
+    stderr a terminal, a progress bar on stderr counts them.
     """
     chunk = checks.count(chunk, "chunk", "poses per batch")
     q0s = check_poses(q0s, "q0s")
-    parts = [simulate_batch(law, q0s[i:i + chunk], reference=reference, **params)
-             for i in range(0, len(q0s), chunk)]
+    from ..tasks import progress_bar
+    bar, parts = progress_bar(-(-len(q0s) // chunk), f"batch {law}", None if len(q0s) > chunk else False), []
+    for i in range(0, len(q0s), chunk):
+        parts.append(simulate_batch(law, q0s[i:i + chunk], reference=reference, **params))
+        bar.update()
+    bar.close()
     cat = np.concatenate
     return {"reached": cat([b.reached for b in parts]), "time_to_goal": cat([b.time_to_goal for b in parts]),
             "final_error": cat([b.final_error for b in parts]), "status": cat([b.status for b in parts]),
