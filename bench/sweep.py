@@ -8,7 +8,10 @@ is the round trip of the same tasks through the same cluster with the work taken
 task returns its precomputed rows: scheduling, serialization both ways, the result back),
 compared with a task's own time. Prints a table and JSON (``--out FILE`` writes the JSON).
 
-Target: speed-up >= 1.7 on 2 workers, overhead < 5 % of a task's time.
+Target: speed-up >= 1.7 on 2 workers, overhead < 5 % of a task's time. The machine may be
+shared: the load averages are recorded, and beside the wall-clock speed-up the *CPU speed-up*
+(serial CPU time over the busiest worker's CPU time during the sweep) is what two free
+cores would give.
 """
 from __future__ import annotations
 
@@ -89,12 +92,12 @@ def bench_sweep(spec: dict = SPEC) -> dict:
            "runs_per_task": [len(t["starts"]) for t in tasks], "load_at_start": _load()}
     # serial, timing every task
     times, rows = [], []
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for t in tasks:
         s = time.perf_counter()
         rows.append(sweep.run_task(t))
         times.append(time.perf_counter() - s)
-    out["serial_s"] = time.perf_counter() - t0
+    out["serial_s"], out["serial_cpu_s"] = time.perf_counter() - t0, time.process_time() - c0
     out["task_s"] = {"median": float(np.median(times)), "min": min(times), "max": max(times)}
     serial = sweep._concat(rows)
     from pputils.beyond.robot import run_work
@@ -116,10 +119,17 @@ def bench_sweep(spec: dict = SPEC) -> dict:
         address, procs = _external(os.path.dirname(sys.executable), tmp)
         try:
             for name, addr in (("local", cluster.scheduler_address), ("external", address)):
+                with Client(addr) as c:
+                    cpu0 = c.run(time.process_time)
                 t0 = time.perf_counter()
                 table, meta = sweep.run_sweep(spec, scheduler=addr, progress=False)
                 wall = time.perf_counter() - t0
+                with Client(addr) as c:
+                    cpu1 = c.run(time.process_time)
+                cpu = [cpu1[w] - cpu0[w] for w in cpu0]
+                # the speed-up two free cores would give: serial CPU over the busiest worker's CPU
                 out[name] = {"s": wall, "workers": meta["workers"], "speedup": out["serial_s"] / wall,
+                             "worker_cpu_s": cpu, "cpu_speedup": out["serial_cpu_s"] / max(cpu),
                              "identical": _same(table, serial), "load_after": _load()}
                 with Client(addr) as c:  # the same tasks with the work taken out
                     n = len(payload)
@@ -130,7 +140,7 @@ def bench_sweep(spec: dict = SPEC) -> dict:
                 out[name]["overhead_ms_per_task"] = 1e3 * per
                 out[name]["overhead_fraction"] = per / out["task_s"]["median"]
                 print(f"  {name:9s} 2 wkrs  {wall:7.2f} s  speed-up {out[name]['speedup']:.2f}  identical "
-                      f"{out[name]['identical']}  overhead {1e3 * per:.1f} ms/task "
+                      f"{out[name]['identical']}  CPU speed-up {out[name]['cpu_speedup']:.2f}  overhead {1e3 * per:.1f} ms/task "
                       f"({100 * out[name]['overhead_fraction']:.2f} % of a task)", flush=True)
         finally:
             cluster.close()
