@@ -27,10 +27,10 @@ import numpy as np
 
 from pputils.beyond import sweep
 
-#: 3.16c on the Pioneer's limits scaled 4 ways x 4 control delays x 50 starts: 800 runs in 8 tasks of 100
+#: 3.16c on the Pioneer's limits scaled 4 ways x 4 control delays x 160 starts: 2,560 runs in 8 tasks of 320
 SPEC = {"study": "bench", "cases": [{"law": "3.16c"}],
         "grid": {"speed_scale": [None, 1.0, 0.5, 0.25], "delay": [0.0, 0.02, 0.05, 0.1]},
-        "starts": {"n": 50, "seed": 7}, "robot": {"control_period": 0.01}}
+        "starts": {"n": 160, "seed": 7}, "robot": {"control_period": 0.01}}
 
 
 def _same(a: dict, b: dict) -> bool:

@@ -46,8 +46,8 @@ def test_task_split_bounds_and_large_sweep_runs():
     assert len(tasks) >= sweep.MIN_TASKS
     assert sum(len(t["starts"]) for t in tasks) == 2 * 6 * 400
     assert max(run_work(20, 1e-3, len(t["starts"])) for t in tasks) <= MAX_WORK
-    small = sweep.expand({**spec, "cases": spec["cases"][:1], "grid": {}, "starts": {"n": 100, "seed": 1}})
-    assert len(small) == 2 and len(small[0]["starts"]) == sweep.MIN_RUNS  # not cut below MIN_RUNS runs
+    small = sweep.expand({**spec, "cases": spec["cases"][:1], "grid": {}, "starts": {"n": 400, "seed": 1}})
+    assert [len(t["starts"]) for t in small] == [200, 200]  # not cut below MIN_RUNS, then evenly
     assert sweep.task_size(20, 1e-3, 10 ** 6) == MAX_WORK // 20000 - sweep.LOOP_WORK  # the budget binds
     assert sweep.task_size(20, 1e-3, 10 ** 6, chunk=7) == 7
     assert sweep.task_size(100, 1e-3, 10 ** 6) == 1  # one run over the budget is still one task
@@ -63,7 +63,7 @@ def test_rows_do_not_depend_on_the_task_split():
     assert meta["n_tasks"] == 1
     for chunk in (1, 5):
         table, meta = sweep.run_sweep({**spec, "chunk": chunk}, serial=True)
-        assert meta["n_tasks"] == -(-12 // chunk)
+        assert meta["n_tasks"] == -(-12 // chunk)  # (5: chunks of 4 runs)
         _equal({k: v for k, v in table.items() if k != "task"}, {k: v for k, v in ref.items() if k != "task"})
     assert len(set(np.round(ref["final_error"], 12))) == 12  # every run differs (noise, delay, limits)
 

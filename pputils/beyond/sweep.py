@@ -85,8 +85,9 @@ VECTOR_FIELDS = ("wheel_speed_max", "omega_max", "tau", "accel_max", "noise_xy",
 SHORTHANDS = ("speed_scale", "noise")
 #: tasks a sweep is cut into at least (when it has MIN_TASKS x MIN_RUNS runs), so that workers share it
 MIN_TASKS = 8
-#: fewest runs per task the cut makes: below it the loop's fixed price per step (LOOP_WORK) dominates
-MIN_RUNS = 64
+#: fewest runs per task the cut aims at (half the loop's fixed price per step, LOOP_WORK): a task of
+#: fewer runs spends most of its time in that price, so cutting smaller costs more CPU than it saves
+MIN_RUNS = 250
 #: robot attributes (and shorthands) for which null means 0: no delay, no lag, no noise
 ZERO_WHEN_OFF = ("delay", "tau", "noise_xy", "noise_theta", "noise")
 #: robot attributes (and shorthands) for which null means "no limit" / continuous control
@@ -300,8 +301,9 @@ def expand(spec: dict, max_work: int | None = None) -> list[dict]:
             params = {**case.get("params", {}), **dict(zip(law_names, lc))}
             for robot, vector, members in groups:
                 runs = [(c, i) for c in members for i in range(len(q0s))]
-                for j in range(0, len(runs), size):
-                    part = runs[j:j + size]
+                n_parts = -(-len(runs) // size)  # chunks of at most size runs, as equal as possible
+                for j in range(n_parts):
+                    part = runs[j * len(runs) // n_parts:(j + 1) * len(runs) // n_parts]
                     tasks.append({"index": len(tasks), "case": ci, "law": case["law"],
                                   "reference": case.get("reference"), "params": params,
                                   "law_grid": dict(zip(law_names, lc)), "robot_names": robot_names,
@@ -318,8 +320,9 @@ def task_size(t_final: float, dt: float, n_runs: int, chunk: int | None = None) 
 
     The largest batch within the per-task budget :data:`pputils.beyond.robot.MAX_WORK`
     (``steps x (LOOP_WORK + runs)``, at least one run), cut so that the sweep makes at least
-    :data:`MIN_TASKS` tasks, but never below :data:`MIN_RUNS` runs (the loop's fixed price per
-    step would dominate); ``chunk`` (the spec's) caps it further.
+    :data:`MIN_TASKS` tasks, but not below :data:`MIN_RUNS` runs (the loop's fixed price per
+    step would dominate); ``chunk`` (the spec's) caps it further. :func:`expand` cuts each
+    group of runs into chunks of at most this size, as equal as possible.
 
     Parameters
     ----------
@@ -391,10 +394,9 @@ def _check_sweep_work(s: dict, n_robot: int, n_law: int, n_starts: int, n_runs: 
         t_final = _t_final(case, s)
         if not t_final / s["dt"] < 2.0 ** 62:
             raise ValueError(f"t_final = {t_final:g} s at dt = {s['dt']:g} s is too many steps for a sweep")
-        runs = n_law * n_robot * n_starts
         size = task_size(t_final, s["dt"], n_runs, s["chunk"])
-        total += (runs // size) * run_work(t_final, s["dt"], size) + run_work(t_final, s["dt"], runs % size) * (
-            runs % size > 0)
+        n_tasks = n_law * -(-n_robot * n_starts // size)  # (more if fixed attributes split the combinations)
+        total += run_work(t_final, s["dt"], 0) * n_tasks + round(t_final / s["dt"]) * n_law * n_robot * n_starts
     if total > s["max_work"]:
         raise ValueError(
             f"the sweep is {total:.3g} pose-steps of work ({len(s['cases'])} case(s) x {n_law} law-parameter "
