@@ -57,15 +57,17 @@ def test_task_split_bounds_and_large_sweep_runs():
 
 def test_rows_do_not_depend_on_the_task_split():
     """Noise, delay and limits on: cut into 1, 5 or the default runs per task, the rows are the same."""
-    spec = {**SPEC, "cases": SPEC["cases"][1:], "grid": {"speed_scale": [None, 0.5], "delay": [0.0, 0.02]},
-            "t_final": 0.5}
+    spec = {**SPEC, "cases": SPEC["cases"][1:], "grid": {"speed_scale": [None, 0.5], "delay": [0.0, 0.02],
+                                                         "noise": [0.0, 0.003]},
+            "robot": {"control_period": 0.01}, "starts": {"n": 2, "seed": 5}, "t_final": 0.5}
     ref, meta = sweep.run_sweep({k: v for k, v in spec.items() if k != "chunk"}, serial=True)
     assert meta["n_tasks"] == 1
-    for chunk in (1, 5):
+    for chunk in (1, 7):
         table, meta = sweep.run_sweep({**spec, "chunk": chunk}, serial=True)
-        assert meta["n_tasks"] == -(-12 // chunk)  # (5: chunks of 4 runs)
+        assert meta["n_tasks"] == -(-16 // chunk)  # (7: chunks of 5 or 6 runs)
         _equal({k: v for k, v in table.items() if k != "task"}, {k: v for k, v in ref.items() if k != "task"})
-    assert len(set(np.round(ref["final_error"], 12))) == 12  # every run differs (noise, delay, limits)
+    # without the speed limit no two runs end alike (delay, noise; with it the wheels saturate early on)
+    assert len(set(np.round(ref["final_error"][:8], 12))) == 8 and ref["noise"][2] == 0.003
 
 
 @pytest.mark.slow

@@ -436,7 +436,7 @@ def run_task(task: dict) -> dict:
     for name in task["vector"]:
         col = [v.get(name, attrs.get(name)) for v in per_run]
         attrs[name] = np.asarray([math.inf if v is None else v for v in col], dtype=float)
-    noisy = any(np.any(np.asarray(attrs.get(k, 0.0) or 0.0) > 0) for k in ("noise_xy", "noise_theta"))
+    noisy = any(np.any(np.asarray(attrs.get(k, 0.0)) > 0) for k in ("noise_xy", "noise_theta"))
     attrs["seed"] = np.asarray(task["seeds"], dtype=np.uint64) if noisy else 0
     t_final = _t_final(task, {"t_final": task["t_final"]})
     res = simulate_robot_batch(task["law"], Q, Robot(**attrs), t_final, reference=task["reference"],
