@@ -99,7 +99,7 @@ def run_tasks(fn, items: list, scheduler: str | None = None, workers: int | None
             client = Client(scheduler)
         try:
             n_workers = len(client.scheduler_info()["workers"])
-            futures = client.map(fn, items, pure=False, retries=2)
+            futures = client.map(fn, items, pure=False)  # a dead worker's task is run again by the scheduler
             index = {f.key: k for k, f in enumerate(futures)}
             for fut, res in as_completed(futures, with_results=True):
                 k = index[fut.key]
