@@ -44,6 +44,11 @@ def _echo(item):
     return rows
 
 
+def _warm() -> None:
+    """What a worker imports for its first task (pputils, numpy, scipy, the robot model)."""
+    from pputils.beyond import sweep as _sweep  # noqa: F401
+
+
 def _external(bindir: str, tmp: str):
     """Start ``dask scheduler`` and ``dask worker --nworkers 2 --nthreads 1`` on loopback; (address, processes)."""
     sched_file = os.path.join(tmp, "scheduler.json")
@@ -119,7 +124,10 @@ def bench_sweep(spec: dict = SPEC) -> dict:
         address, procs = _external(os.path.dirname(sys.executable), tmp)
         try:
             for name, addr in (("local", cluster.scheduler_address), ("external", address)):
-                with Client(addr) as c:
+                with Client(addr) as c:  # imports paid once per worker before the clock (startup, not per task)
+                    t_imp = time.perf_counter()
+                    c.run(_warm)
+                    out[f"{name}_import_s"] = time.perf_counter() - t_imp
                     cpu0 = c.run(time.process_time)
                 t0 = time.perf_counter()
                 table, meta = sweep.run_sweep(spec, scheduler=addr, progress=False)
