@@ -11,7 +11,8 @@ compared with a task's own time. Prints a table and JSON (``--out FILE`` writes 
 Target: speed-up >= 1.7 on 2 workers, overhead < 5 % of a task's time. The machine may be
 shared: the load averages are recorded, and beside the wall-clock speed-up the *CPU speed-up*
 (serial CPU time over the busiest worker's CPU time during the sweep) is what two free
-cores would give.
+cores would give, and the *machine ceiling* (one task alone against the same task in two
+processes at once) bounds what any 2-worker cluster can reach at that moment.
 """
 from __future__ import annotations
 
@@ -85,6 +86,23 @@ def _address(sched_file: str, timeout: float = 300.0) -> str:
             time.sleep(0.05)
 
 
+def _ceiling(task: dict, alone_s: float) -> float:
+    """The speed-up two processes can get on this machine now: 2 x (a task alone) / (two at once).
+
+    On a machine shared with other work this is below 2, and no cluster can beat it.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(2) as pool:
+        list(pool.map(_warm_task, [task, task]))  # imports and start-up before the clock
+        t0 = time.perf_counter()
+        list(pool.map(sweep.run_task, [task, task]))
+        return 2 * alone_s / (time.perf_counter() - t0)
+
+
+def _warm_task(task: dict) -> None:
+    sweep.run_task({**task, "t_final": 0.1})
+
+
 def _load() -> list[float]:
     return [round(x, 2) for x in os.getloadavg()]
 
@@ -110,6 +128,9 @@ def bench_sweep(spec: dict = SPEC) -> dict:
     out["pose_steps_per_s"] = sum(out["task_work"]) / sum(times)
     print(f"  serial            {out['serial_s']:7.2f} s  ({len(tasks)} tasks, median {out['task_s']['median']:.2f} s, "
           f"{out['pose_steps_per_s']:.3g} pose-steps/s)", flush=True)
+    out["ceiling"] = _ceiling(tasks[0], out["task_s"]["median"])
+    print(f"  machine ceiling   {out['ceiling']:.2f} (a task alone vs the same task in 2 processes at once)",
+          flush=True)
     payload = [(t, r) for t, r in zip(tasks, rows)]
     with tempfile.TemporaryDirectory() as tmp:
         for t, r in zip(tasks, rows):  # the dataset as --out writes it: bytes per row on disk
