@@ -14,7 +14,6 @@ Sections
     batch      simulate_batch throughput for 1, 100 and 10,000 poses of 20 s.
     build      clean ``make book`` and the nbval step of the test script (skipped with
                ``--no-build``, or reported "not measured" when the .venv is missing).
-    sweep      (``--only sweep``, not in the full run) serial vs 2-worker clusters: bench/sweep.py.
 
 Targets (2-core machine): simulate <= 20 ms, widget <= 100 ms (issue 12), 10,000 x 20 s <= 10 s,
 build <= 5 min, test command <= 15 min.
@@ -269,17 +268,12 @@ def main(argv=None) -> int:
     ap.add_argument("--no-build", action="store_true", help="skip the site build and nbval timings")
     ap.add_argument("--no-accuracy", action="store_true", help="skip the integrator study")
     ap.add_argument("--quick", action="store_true", help="batch sizes 1 and 100 only")
-    ap.add_argument("--only", choices=["widget", "sweep"],
-                    help="run one section and print it (no files written); sweep: bench/sweep.py (issue 22)")
+    ap.add_argument("--only", choices=["widget"], help="run one section and print it (no files written)")
     ap.add_argument("--out", default=str(ROOT / "book" / "data"))
     args = ap.parse_args(argv)
     report = {"machine": machine(), "repeats": args.repeats, "targets": TARGETS}
     if args.only == "widget":
         print(json.dumps(bench_widget(args.repeats), indent=1))
-        return 0
-    if args.only == "sweep":
-        from bench import sweep
-        print(json.dumps(sweep.bench_sweep(), indent=1))
         return 0
     print("== simulate", flush=True)
     report["simulate"] = bench_simulate(args.repeats)

@@ -1,4 +1,4 @@
-"""Sweep benchmark of issue 22, side by side in one run: ``python -m bench.sweep`` (or ``python -m bench.run --only sweep``).
+"""Sweep benchmark of issue 22, side by side in one run: ``python -m bench.sweep``.
 
 One sweep (:data:`SPEC`, ~25-30 s serially on this 2-core machine) run three ways: serially in
 this process, on a 2-worker ``distributed.LocalCluster`` (processes, one thread each, started
