@@ -743,13 +743,10 @@ _MC_BAD = [  # (args, kwargs, message): each hung, or raised an undocumented err
 
 
 @pytest.mark.parametrize("args,kwargs,match", _MC_BAD)
-@pytest.mark.parametrize("where", ["montecarlo", "sweep"])
-def test_certify_refuses_bad_arguments_naming_them(where, args, kwargs, match):
-    from pputils.beyond import sweep
+def test_certify_refuses_bad_arguments_naming_them(args, kwargs, match):
     from pputils.verification import montecarlo as mc
-    fn = mc.certify if where == "montecarlo" else (lambda *a, **k: sweep.certify(*a, serial=True, **k))
     with time_limit(), pytest.raises(ValueError, match=match):
-        fn(*args, **kwargs)
+        mc.certify(*args, **kwargs)
 
 
 @pytest.mark.parametrize("kwargs,match", [
@@ -779,23 +776,16 @@ def test_sample_poses_draws_the_same_poses_and_counts_its_budget():
 
 
 @SETTINGS
-@given(tool=st.sampled_from(["montecarlo", "sweep"]), where=st.sampled_from(["n", "seed", "chunk"]),
-       bad=st.one_of(NOT_NUMBERS, st.sampled_from([1.5, 0.0, 2.0])))
-def test_certify_refuses_every_count_that_is_not_an_integer_naming_it(tool, where, bad):
-    """One property for the odd types in the counts of both certify entry points (n, seed; the
-    sweep's chunk); 2.0 is refused too (a count is an int, not a float that happens to be whole)."""
-    from pputils.beyond import sweep
+@given(where=st.sampled_from(["n", "seed", "chunk"]), bad=st.one_of(NOT_NUMBERS, st.sampled_from([1.5, 0.0, 2.0])))
+def test_certify_refuses_every_count_that_is_not_an_integer_naming_it(where, bad):
+    """One property for the odd types in the counts of certify (n, seed, chunk); 2.0 is refused
+    too (a count is an int, not a float that happens to be whole)."""
     from pputils.verification import montecarlo as mc
-    if tool == "montecarlo" and where == "chunk":
-        where = "n"
-    if where == "seed" and type(bad) is int and bad > 0:
-        return  # any non-negative integer is a seed
+    if where in ("seed", "chunk") and type(bad) is int and bad > 0:
+        return  # any non-negative integer is a seed; a chunk over n is one task
     kwargs = {"n": 4, "seed": 0, where: bad}
     with time_limit(), pytest.raises(ValueError) as info:
-        if tool == "montecarlo":
-            mc.certify("3.16", **kwargs)
-        else:
-            sweep.certify("3.16", serial=True, **kwargs)
+        mc.certify("3.16", **kwargs)
     msg = str(info.value)
     assert f"{where} = " in msg and ("integer" in msg or "over the limit" in msg), msg
 
@@ -823,7 +813,7 @@ _SPEC_BAD = [
     ({**_BASE, "robot": {"wheel_speed_max": [1, 2]}}, names("wheel_speed_max", "single")),
     ({**_BASE, "robot": {"saturation": 1}}, "saturation = 1 must be 'clip' or 'scale'"),
     ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000_000}}, names("starts.n = 100000000", "MAX_POSES")),
-    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000}}, names(r"1\.21e\+09 pose-steps", "max_work")),
+    ({"cases": [{"law": "3.9"}], "starts": {"n": 100_000}}, names(r"1\.6e\+09 pose-steps", "max_work")),  # 67 tasks of <= 1,500 runs
     ({**_BASE, "max_work": 10}, names(r"1e\+05 pose-steps", "max_work = 10 ")),
     ({**_BASE, "max_work": 0}, "max_work = 0 must be a positive integer"),
     ({**_BASE, "starts": {"n": 2, "seed": -1}}, names("starts.seed = -1", "non-negative integer")),
