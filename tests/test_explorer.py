@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
 
+from pputils import figures  # noqa: E402
 from pputils.interactive import explorer  # noqa: E402
 from pputils.simulation import SimulationError  # noqa: E402
 
@@ -313,3 +314,13 @@ def test_a_frame_in_a_reused_layout_stays_readable(values):
     assert used is layout
     assert plotting.overlapping_texts(fig) == []
     assert [plotting.legend_overlap(ax) for ax in fig.axes] == [0] * len(fig.axes)
+
+
+def test_frames_are_the_same_bytes_on_one_and_two_processes(monkeypatch):
+    """The frames drawn in forked workers (the book build) equal those drawn in one process."""
+    static = {"rho0": [5.0, 10.0, 20.0], "M": [0.5, 0.8, 1.0]}
+    frames = {}
+    for jobs in ("1", "2"):
+        monkeypatch.setenv(explorer.JOBS_ENV, jobs)
+        frames[jobs] = [(f.src, f.error) for f in explorer.build(figures.fig_2_2, static).frames.values()]
+    assert frames["1"] == frames["2"] and all(src for src, _ in frames["1"])

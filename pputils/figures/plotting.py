@@ -9,6 +9,7 @@ import contextlib
 import contextvars
 import inspect
 import math
+import os
 import re
 from types import MappingProxyType
 
@@ -960,6 +961,7 @@ def draw_in(fig, layout: tuple, dpi: float = NOTEBOOK_DPI):
 
 
 _MATHTEXT: dict = {}
+os.register_at_fork(after_in_child=_MATHTEXT.clear)   # its fonts are not fork-safe (as matplotlib's font cache)
 
 
 def fits(fig) -> bool:
