@@ -16,7 +16,7 @@ venv: $(VENV)/.stamp
 # (Re)install when requirements.txt or pyproject.toml change.
 $(VENV)/.stamp: $(ROOT)/requirements.txt $(ROOT)/pyproject.toml
 	test -x $(BIN)/python || python3 -m venv $(VENV)
-	$(BIN)/pip install --disable-pip-version-check --no-compile -q -r $(ROOT)/requirements.txt
+	$(BIN)/pip install --disable-pip-version-check -q -r $(ROOT)/requirements.txt
 	$(BIN)/pip install --disable-pip-version-check -q -e $(ROOT)
 	touch $@
 
