@@ -26,6 +26,7 @@ import time
 
 import numpy as np
 
+from pputils.tasks import WORKER_CONFIG, WORKER_ENV
 from pputils.beyond import sweep
 
 #: 3.16c on the Pioneer's limits scaled 4 ways x 4 control delays x 160 starts: 2,560 runs in 8 tasks of 320
@@ -55,7 +56,7 @@ def _external(bindir: str, tmp: str):
     sched_file = os.path.join(tmp, "scheduler.json")
     dask = os.path.join(bindir, "dask")
     log = open(os.path.join(tmp, "dask.log"), "w")
-    env = {**os.environ, "PYTHONPATH": os.path.dirname(os.path.dirname(os.path.abspath(__file__)))}  # bench importable
+    env = {**os.environ, **WORKER_ENV, "PYTHONPATH": os.path.dirname(os.path.dirname(os.path.abspath(__file__)))}  # bench importable
     procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                                "--scheduler-file", sched_file], stdout=log, stderr=log, env=env)]
     try:
@@ -109,7 +110,8 @@ def _load() -> list[float]:
 
 def bench_sweep(spec: dict = SPEC) -> dict:
     """Run :data:`SPEC` serially, on a LocalCluster and on an external scheduler; times, speed-ups, overhead."""
-    from dask.distributed import Client, LocalCluster
+    import dask
+    from dask.distributed import LocalCluster
     tasks = sweep.expand(spec)
     out = {"spec": spec, "n_tasks": len(tasks), "n_rows": sum(len(t["starts"]) for t in tasks),
            "runs_per_task": [len(t["starts"]) for t in tasks], "load_at_start": _load()}
@@ -138,46 +140,60 @@ def bench_sweep(spec: dict = SPEC) -> dict:
         size = sum(os.path.getsize(os.path.join(tmp, "ds", f)) for f in os.listdir(os.path.join(tmp, "ds")))
         out["parquet_bytes_per_row"] = size / out["n_rows"]
         out["parquet_bytes_per_part"] = size / len(tasks)
-        t0 = time.perf_counter()
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address="127.0.0.1:0")
-        out["local_startup_s"] = time.perf_counter() - t0
-        address, procs = _external(os.path.dirname(sys.executable), tmp)
-        try:
-            for name, addr in (("local", cluster.scheduler_address), ("external", address)):
-                with Client(addr) as c:  # imports paid once per worker before the clock (startup, not per task)
-                    t_imp = time.perf_counter()
-                    c.run(_warm)
-                    out[f"{name}_import_s"] = time.perf_counter() - t_imp
-                    cpu0 = c.run(time.process_time)
-                t0 = time.perf_counter()
-                table, meta = sweep.run_sweep(spec, scheduler=addr, progress=False)
-                wall = time.perf_counter() - t0
-                with Client(addr) as c:
-                    cpu1 = c.run(time.process_time)
-                cpu = [cpu1[w] - cpu0[w] for w in cpu0]
-                # the speed-up two free cores would give: serial CPU over the busiest worker's CPU
-                out[name] = {"s": wall, "workers": meta["workers"], "speedup": out["serial_s"] / wall,
-                             "worker_cpu_s": cpu, "cpu_speedup": out["serial_cpu_s"] / max(cpu),
-                             "identical": _same(table, serial), "load_after": _load()}
-                with Client(addr) as c:  # the same tasks with the work taken out
-                    n = len(payload)
-                    t0 = time.perf_counter()
-                    for _ in range(5):
-                        c.gather(c.map(_echo, payload, pure=False))
-                    per = (time.perf_counter() - t0) / (5 * n)
-                out[name]["overhead_ms_per_task"] = 1e3 * per
-                out[name]["overhead_fraction"] = per / out["task_s"]["median"]
-                print(f"  {name:9s} 2 wkrs  {wall:7.2f} s  speed-up {out[name]['speedup']:.2f}  identical "
-                      f"{out[name]['identical']}  CPU speed-up {out[name]['cpu_speedup']:.2f}  overhead {1e3 * per:.1f} ms/task "
-                      f"({100 * out[name]['overhead_fraction']:.2f} % of a task)", flush=True)
-        finally:
-            cluster.close()
-            for p in reversed(procs):
-                p.terminate()
-                p.wait(timeout=30)
+        for name in ("local", "external"):  # one cluster at a time: idle workers of the other take no CPU
+            t0 = time.perf_counter()
+            if name == "local":
+                with dask.config.set(WORKER_CONFIG):  # as pputils.tasks does
+                    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                           dashboard_address=None)
+                addr, procs = cluster.scheduler_address, []
+            else:
+                cluster = None
+                addr, procs = _external(os.path.dirname(sys.executable), tmp)
+            out[f"{name}_startup_s"] = time.perf_counter() - t0
+            try:
+                out[name] = _on_cluster(name, addr, spec, serial, out, payload)
+            finally:
+                if cluster is not None:
+                    cluster.close()
+                for p in reversed(procs):
+                    p.terminate()
+                    p.wait(timeout=30)
     out["load_at_end"] = _load()
     return out
+
+
+
+def _on_cluster(name: str, addr: str, spec: dict, serial: dict, out: dict, payload: list) -> dict:
+    """The sweep on the cluster at ``addr``: wall and worker CPU time, identical rows, per-task overhead."""
+    from dask.distributed import Client
+    with Client(addr) as c:  # imports paid once per worker before the clock (startup, not per task)
+        t_imp = time.perf_counter()
+        c.run(_warm)
+        out[f"{name}_import_s"] = time.perf_counter() - t_imp
+        cpu0 = c.run(time.process_time)
+    t0 = time.perf_counter()
+    table, meta = sweep.run_sweep(spec, scheduler=addr, progress=False)
+    wall = time.perf_counter() - t0
+    with Client(addr) as c:
+        cpu1 = c.run(time.process_time)
+    cpu = [cpu1[w] - cpu0[w] for w in cpu0]
+    # the speed-up two free cores would give: serial CPU over the busiest worker's CPU
+    res = {"s": wall, "workers": meta["workers"], "speedup": out["serial_s"] / wall,
+           "worker_cpu_s": cpu, "cpu_speedup": out["serial_cpu_s"] / max(cpu),
+           "identical": _same(table, serial), "load_after": _load()}
+    with Client(addr) as c:  # the same tasks with the work taken out
+        n = len(payload)
+        t0 = time.perf_counter()
+        for _ in range(5):
+            c.gather(c.map(_echo, payload, pure=False))
+        per = (time.perf_counter() - t0) / (5 * n)
+    res["overhead_ms_per_task"] = 1e3 * per
+    res["overhead_fraction"] = per / out["task_s"]["median"]
+    print(f"  {name:9s} 2 wkrs  {wall:7.2f} s  speed-up {res['speedup']:.2f}  identical "
+          f"{res['identical']}  CPU speed-up {res['cpu_speedup']:.2f}  overhead {1e3 * per:.1f} ms/task "
+          f"({100 * res['overhead_fraction']:.2f} % of a task)", flush=True)
+    return res
 
 
 def main(argv=None) -> int:

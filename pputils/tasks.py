@@ -7,7 +7,15 @@ the serial result when each task's result depends on the task alone.
 """
 from __future__ import annotations
 
-__all__ = ["run_tasks", "progress_bar"]
+__all__ = ["run_tasks", "progress_bar", "WORKER_CONFIG", "WORKER_ENV"]
+
+#: Dask settings of the cluster :func:`run_tasks` starts. Dask's defaults wake each worker's
+#: event loop every 10 to 100 ms (stack profiler, tick, memory and system monitors); on a short
+#: numpy loop those wake-ups cost the task thread about a sixth of its time (``bench/sweep.py``).
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                 "distributed.admin.system-monitor.interval": "5s", "distributed.worker.memory.monitor-interval": "1s"}
+#: The same as environment variables, for a ``dask scheduler`` and ``dask worker`` you start yourself.
+WORKER_ENV = {"DASK_" + k.upper().replace(".", "__").replace("-", "_"): str(v) for k, v in WORKER_CONFIG.items()}
 
 
 def progress_bar(total: int, desc: str, show: bool | None):
@@ -91,9 +99,11 @@ def run_tasks(fn, items: list, scheduler: str | None = None, workers: int | None
         from dask.distributed import Client, LocalCluster, as_completed  # only here: not a core dependency
         cluster = None
         if scheduler is None:
+            import dask
             net = {"host": "127.0.0.1"} if processes else {}
-            cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=threads_per_worker,
-                                   processes=processes, dashboard_address="127.0.0.1:0", **net)
+            with dask.config.set(WORKER_CONFIG):
+                cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=threads_per_worker,
+                                       processes=processes, dashboard_address=None, **net)
             client = Client(cluster)
         else:
             client = Client(scheduler)

@@ -139,6 +139,26 @@ def test_violation_is_detected():
         assert bool(b.violated["gamma"][i]) == raised, f"pose {i}"
 
 
+def test_a_law_undefined_past_its_bound_is_a_violation_not_a_failure():
+    """Saturated (3.5) cannot follow its shrinking r bound, and past it the law is NaN (a log of a
+    negative number): the step size collapses against the bound. simulate() names that a crossing;
+    the batch must too (it once said "failed", and the own-law check missed every crossing)."""
+    from pputils import LAWS, custom_law, simulate
+    from pputils.laws import law_3_5
+
+    def saturated(t, r, gamma, delta, p):
+        v, w = law_3_5(t, r, gamma, delta, p)
+        return np.clip(v, -2.0, 2.0), np.clip(w, -4.0, 4.0)
+    p = {"k1": 0.02, "k2": 20.0, "k3": 2.0, "rho0": 9.8, "rho_inf": 0.01, "l": 3.0, "M": 0.1}
+    law = custom_law(saturated, params=p, bounds=LAWS["3.5"].bounds, t_final=8.0)
+    q0s = np.array([[-1.8361, -1.6209, -1.9232], [1.7722, 1.9274, -1.0507], [-0.3, 0.2, 0.1]])
+    b = simulate_batch(law, q0s)
+    statuses = [simulate(law, q0, errors="return").status for q0 in q0s]
+    assert statuses[:2] == ["violated", "violated"] and statuses[2] != "violated"
+    assert list(b.status == "violated") == [s == "violated" for s in statuses]
+    assert list(b.violated["r"]) == [True, True, False]
+
+
 def test_no_margin_artifact_when_a_polar_run_passes_the_goal():
     """A trial stage across the goal (r ~ 0, gamma flipped by pi) must not count as a margin.
 

@@ -81,6 +81,29 @@ def test_local_cluster_equals_serial():
     assert len(set(np.round(serial["rel_margin"], 12))) > 4
 
 
+def _setting(name: str):
+    import dask
+    return dask.config.get(name)
+
+
+@pytest.mark.slow
+def test_the_local_cluster_workers_run_without_dask_monitors():
+    """The worker processes :func:`run_tasks` starts get WORKER_CONFIG (their 10-100 ms monitors
+    cost a task a sixth of its time on 2 cores, bench/sweep.py); WORKER_ENV says the same to a
+    ``dask worker`` started by hand."""
+    import os
+    import subprocess
+    import sys
+
+    from pputils.tasks import WORKER_CONFIG, WORKER_ENV, run_tasks
+    seen, where = run_tasks(_setting, list(WORKER_CONFIG), workers=1)
+    assert where["mode"] == "local" and seen == list(WORKER_CONFIG.values())
+    code = "import dask, json; print(json.dumps([dask.config.get(k) for k in %r]))" % list(WORKER_CONFIG)
+    env = {**os.environ, **WORKER_ENV}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    assert json.loads(out) == list(WORKER_CONFIG.values())
+
+
 def test_parquet_roundtrip(tmp_path):
     table, meta = sweep.run_sweep(SPEC, serial=True)
     path = tmp_path / "s.parquet"

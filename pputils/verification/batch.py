@@ -147,8 +147,9 @@ class BatchResult:
         Time each pose stopped (t_end unless it settled, became singular or failed).
     status : ndarray of str, (N,)
         ``"goal"`` (at rest at the goal within ``stop_tol``, as in :func:`~pputils.simulate`),
-        ``"singular"`` (polar laws: r < R_MIN), ``"violated"`` (a bound was crossed),
-        ``"failed"`` (non-finite right-hand side outside any bound), ``"t_final"``, or
+        ``"singular"`` (polar laws: r < R_MIN), ``"violated"`` (a bound was crossed, or the
+        step size collapsed with the pose pressed against a bound, as :func:`~pputils.simulate`
+        reports it), ``"failed"`` (non-finite right-hand side elsewhere), ``"t_final"``, or
         ``"budget"`` (still running when the work budget was spent: only in the ``result`` of
         the :class:`~pputils.SimulationError` that reports it).
     n_steps : int
@@ -361,6 +362,12 @@ def _run_group(s: Setup, t_final: float, tol: float, stop_tol: float, rtol: floa
         why[done] = "t_final"
         failed = ~finite & (h <= H_MIN)
         why[failed] = "failed"
+        if failed.any() and names:  # pressed against a bound (margin < 1e-6 of its width, as simulate()): crossed
+            for name, m in _margins(cur, t, _rates(cur, t, y)[3]).items():
+                lo, hi = cur.law.bounds(t, cur.p)[name]
+                pressed = failed & ~stop & (m < 1e-6 * (hi - lo))
+                out["violated"][name][idx[pressed]] = True
+                why[pressed] = "violated"
         # advance the accepted poses, resize every step (standard controller, exponent 1/5)
         t = np.where(ok, t_new, t)
         y = np.where(ok, y_new, y)
