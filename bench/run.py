@@ -10,7 +10,9 @@ Sections
                input_output_response, same method and tolerances; "agree" is the largest
                world-pose difference from pputils over the output grid.
     accuracy   integrator candidates per law against a DOP853 rtol 1e-12 reference.
-    widget     one slider change of the Fig. 3.10 live explorer, in place (new) and as a new figure (old).
+    widget     one slider change of the Fig. 3.10 live explorer, in place (new) and as a new figure (old);
+               "kernel": the same change sent by a client to a real kernel (jupyter_client, inline
+               backend, explorer built in an earlier cell) until the new PNG comes back.
     batch      simulate_batch throughput for 1, 100 and 10,000 poses of 20 s.
     build      clean ``make book`` and the nbval step of the test script (skipped with
                ``--no-build``, or reported "not measured" when the .venv is missing).
@@ -156,7 +158,60 @@ def bench_widget(repeats: int) -> dict:
         out[f"{name}_ms"], out[f"{name}_cpu_ms"] = 1e3 * sec, 1e3 * accuracy.LAST_CPU[0]
     plt.close("all")
     out["ms"], out["cpu_ms"] = out["new_ms"], out["new_cpu_ms"]
+    out["kernel_ms"] = bench_widget_kernel(repeats)
     return out
+
+
+#: the explorer as chapter 3 builds it, in its own cell (its figure goes through the inline backend)
+KERNEL_SETUP = """
+from pputils import figures
+from pputils.interactive import widgets
+box = widgets.explore(figures.fig_3_10, k2=(1.0, 40.0, 1e-6, 20.0))
+box
+"""
+
+
+def bench_widget_kernel(repeats: int) -> float:
+    """Median ms from a ``k2`` change, sent as JupyterLab sends it (a comm ``update`` of the
+    slider's model), to the message that carries the explorer's new PNG, in a python3 kernel."""
+    from jupyter_client.manager import start_new_kernel
+
+    km, kc = start_new_kernel(kernel_name="python3", cwd=str(ROOT / "book"))
+
+    def run(code: str) -> list[dict]:
+        msg_id, outs = kc.execute(code), []
+        while True:
+            msg = kc.get_iopub_msg(timeout=300)
+            if msg["parent_header"].get("msg_id") == msg_id:
+                if msg["msg_type"] == "status" and msg["content"]["execution_state"] == "idle":
+                    return outs
+                outs.append(msg)
+
+    try:
+        errors = [m["content"]["evalue"] for m in run(KERNEL_SETUP) if m["msg_type"] == "error"]
+        if errors:
+            raise RuntimeError(errors)
+        ids = [m for m in run("print(box.children[0].children[0].model_id, box.children[2].model_id)")
+               if m["msg_type"] == "stream"][0]["content"]["text"].split()
+        slider, image = ids
+        times = []
+        for i in range(repeats + 1):   # the first change warms up (fonts, first layout)
+            msg = kc.session.msg("comm_msg", {"comm_id": slider, "data": {
+                "method": "update", "state": {"value": 20.0 + 1e-6 * (i + 1)}, "buffer_paths": []}})
+            t0 = time.perf_counter()
+            kc.shell_channel.send(msg)
+            while True:
+                m = kc.get_iopub_msg(timeout=60)
+                c = m["content"]
+                if m["msg_type"] == "comm_msg" and c.get("comm_id") == image and m["buffers"]:
+                    break
+                if m["msg_type"] == "error" or (m["msg_type"] == "comm_msg" and "Error" in json.dumps(c.get("data"))):
+                    raise RuntimeError(f"the explorer failed: {c}")
+            times.append(time.perf_counter() - t0)
+        return 1e3 * float(np.median(times[1:]))
+    finally:
+        kc.stop_channels()
+        km.shutdown_kernel(now=True)
 
 
 def poses(key: str, ref, n: int, seed: int = 0) -> np.ndarray:
@@ -238,7 +293,9 @@ def markdown(report: dict) -> str:
         lines += ["", f"Widget update ({w['what']}): {_f(w['ms'])} ms, CPU {_f(w.get('cpu_ms'))} ms "
                       f"(target {TARGETS['widget_ms']:g} ms)"
                   + (f"; old path {_f(w['old_ms'])} ms (CPU {_f(w.get('old_cpu_ms'))} ms), "
-                     f"new figure + draw only {_f(w['old_draw_ms'])} ms." if "old_ms" in w else ".")]
+                     f"new figure + draw only {_f(w['old_draw_ms'])} ms." if "old_ms" in w else ".")
+                  + (f" In a real kernel (a client's slider change to the new PNG's message): "
+                     f"{_f(w['kernel_ms'])} ms." if "kernel_ms" in w else "")]
     if report.get("batch"):
         lines += ["", "| batch law | poses | 20 s each, total (s) | CPU (s) | per trajectory (ms) | statuses |",
                   "|---|---|---|---|---|---|"]

@@ -1,10 +1,6 @@
 """pputils.interactive.widgets.explore: ipywidgets in a kernel, the kernel-free explorer on the static site."""
 from __future__ import annotations
 
-import json
-import time
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -157,89 +153,6 @@ def test_live_explorer_hides_the_stale_figure_on_error():
     assert error.value == "" and image.layout.display is None and box.figure_state["fig"] is not None
 
 
-# --------------------------------------------------------------------------- every explorer, in a real kernel
-# What a student does in JupyterLab: run a chapter's import cell and an explorer's cell, then
-# move its sliders from a later cell. The inline backend acts when a cell ends (it shows and
-# closes pyplot's figures), which a test within one cell never sees.
-
-BOOK = Path(__file__).resolve().parents[1] / "book"
-
-#: run in the kernel, in the cell after the explorer's: its first control moved one step (a
-#: dropdown to its next option); the error line and whether the figure changed, as JSON. (Each
-#: end of every slider's range would take minutes per chapter here: not in the test budget.)
-MOVE = r"""
-import json as _json
-_box = _
-_w = _box.children[0].children[0]
-_before = _box.children[2].value
-if hasattr(_w, "options"):
-    _w.value = _w.options[(list(_w.options).index(_w.value) + 1) % len(_w.options)]
-else:
-    _w.value = _w.value + _w.step if _w.value + _w.step <= _w.max else _w.value - _w.step
-print(_json.dumps({"type": type(_box).__name__, "control": _w.description, "error": _box.children[1].value,
-                   "changed": _box.children[2].value != _before, "png": _box.children[2].value[:4] == b"\x89PNG"}))
-"""
-
-
-def _chapter_explorers() -> dict:
-    """{notebook: (import cell, [explorer cells])} for every notebook with a live explorer."""
-    found = {}
-    for path in sorted(BOOK.glob("*.ipynb")):
-        cells = [("".join(c["source"]), c["metadata"]) for c in json.loads(path.read_text())["cells"]
-                 if c["cell_type"] == "code"]
-        explorers = [src for src, _ in cells if "explore(" in src]
-        if explorers:
-            setup = next(src for src, meta in cells if "import pputils" in src and "pputils-install" not in meta.get("tags", []))
-            found[path.name] = (setup, explorers)
-    return found
-
-
-class _Kernel:
-    """A python3 kernel (the book's kernelspec) run cell by cell, as JupyterLab runs it."""
-
-    def __init__(self, cwd: Path):
-        from jupyter_client.manager import start_new_kernel
-        self.km, self.kc = start_new_kernel(kernel_name="python3", cwd=str(cwd))
-
-    def run(self, code: str, timeout: float = 900) -> list[tuple[str, dict]]:
-        msg_id = self.kc.execute(code)
-        outs, deadline = [], time.monotonic() + timeout
-        while True:
-            msg = self.kc.get_iopub_msg(timeout=max(1.0, deadline - time.monotonic()))
-            if msg["parent_header"].get("msg_id") != msg_id:
-                continue
-            kind, content = msg["msg_type"], msg["content"]
-            if kind == "status" and content["execution_state"] == "idle":
-                return outs
-            if kind in ("stream", "error", "display_data", "execute_result"):
-                outs.append((kind, content))
-
-    def close(self) -> None:
-        self.kc.stop_channels()
-        self.km.shutdown_kernel(now=True)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("notebook", sorted(_chapter_explorers()))
-def test_every_explorer_answers_a_slider_in_a_later_cell(notebook):
-    setup, explorers = _chapter_explorers()[notebook]
-    kernel = _Kernel(BOOK)
-    try:
-        errors = [c["evalue"] for kind, c in kernel.run(setup) if kind == "error"]
-        assert not errors, errors
-        problems = []
-        for src in explorers:
-            name = src.split("explore(", 1)[1].split(",", 1)[0]
-            outs = kernel.run(src)
-            shown = [sorted(c.get("data", {})) for kind, c in outs if kind in ("display_data", "execute_result")]
-            assert shown == [["application/vnd.jupyter.widget-view+json", "text/plain"]], (name, shown, outs)
-            outs = kernel.run(MOVE)
-            text = "".join(c.get("text", "") for kind, c in outs if kind == "stream")
-            errors = [f"{c['ename']}: {c['evalue']}" for kind, c in outs if kind == "error"]
-            assert not errors and text, (name, errors, text)
-            report = json.loads(text.strip().splitlines()[-1])
-            if report != {"type": "ExploreBox", "control": report["control"], "error": "", "changed": True, "png": True}:
-                problems.append(f"{name}: {report}")
-        assert not problems, "\n".join(problems)
-    finally:
-        kernel.close()
+# Every explorer of the book in a real kernel, moved from a later cell as a student moves it (the
+# inline backend acts when a cell ends, which a test within one cell never sees): the browser
+# suite's tests/browser/live_lab.py, after Run All on each notebook in JupyterLab.

@@ -17,7 +17,7 @@ from .ledger import (CLAIMS, FAILS, HOLDS, QUALIFIED, VERDICTS, Claim, Verdict, 
                      evaluate_all, ttg, turtle_path_gap, turtle_ttg)
 
 __all__ = ["measures", "CLAIMS", "Claim", "Verdict", "evaluate", "evaluate_all", "claims_of", "show", "ClaimsTable",
-           "HOLDS", "FAILS", "QUALIFIED", "VERDICTS", "counts", "fmt", "glue", "glued", "coord_settling", "ttg", "turtle_path_gap", "turtle_ttg"]
+           "HOLDS", "FAILS", "QUALIFIED", "VERDICTS", "counts", "fmt", "glue", "glue_saved", "glued", "coord_settling", "ttg", "turtle_path_gap", "turtle_ttg"]
 
 _LABEL = {HOLDS: "holds", QUALIFIED: "holds with a qualification", FAILS: "fails"}
 _STYLE = {HOLDS: "color:#1a7f37", QUALIFIED: "color:#9a6700", FAILS: "color:#cf222e"}
@@ -151,3 +151,30 @@ def glue(**values) -> None:
         setattr(glued, name, Glued(text))
         if _glue is not None:
             _glue(name, text, display=False)
+
+
+def glue_saved(notebook: str, *names: str) -> None:
+    """Glue again, for this notebook's prose, the texts that the book's ``notebook`` (e.g.
+    ``"ch5_ros"``) glued under ``names``, as its saved outputs hold them (nbval checks those).
+
+    A chapter quoting another's numbers writes ``{eval}`claims.glued.NAME` `` after this, which
+    JupyterLab evaluates in its own kernel too; the notebook is found from the package (``book/``
+    beside ``pputils/``), never from the current folder.
+
+    Raises
+    ------
+    KeyError
+        ``notebook`` glues no text under one of ``names``.
+    """
+    import json
+    import os
+
+    from .inline import glued_texts
+
+    book = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "book")
+    with open(os.path.join(book, notebook + ".ipynb"), encoding="utf-8") as f:
+        texts = glued_texts(json.load(f))
+    missing = [n for n in names if n not in texts]
+    if missing:
+        raise KeyError(f"{notebook}.ipynb glues no text named {', '.join(missing)}")
+    glue(**{n: texts[n] for n in names})

@@ -10,6 +10,12 @@ checks those outputs. Any other expression is a build warning (an error with ``-
 JupyterLab shows the numbers before any cell runs too: :func:`expression_results` stores each
 markdown cell's values in its metadata (``user_expressions``, where jupyterlab-myst keeps what
 the kernel answered), from the same glue outputs; the executor of the notebooks writes them.
+
+Figure references are written ``[Figure 3.1](#fig-3-1)``, the number in the link text, because
+jupyterlab-myst cannot number a figure that a code cell draws (it numbers only targets of the
+markdown cells) and shows a ``{numref}`` to it as the bare label. Sphinx resolves the link to
+the figure; :class:`FigureLinks` checks that its text says the number Sphinx gives that figure
+(a build warning otherwise, an error with ``-W``), so the prose cannot go stale.
 """
 from __future__ import annotations
 
@@ -63,6 +69,39 @@ def expression_results(nb) -> None:
         cell["metadata"]["user_expressions"] = results
 
 
+def _figure_links():
+    from sphinx import addnodes
+    from sphinx.transforms.post_transforms import SphinxPostTransform
+    from sphinx.util import logging
+
+    class FigureLinks(SphinxPostTransform):
+        """``[Figure 3.1](#fig-3-1)``: a link to a numbered figure says the number Sphinx gives it."""
+
+        default_priority = 5   # before myst-parser resolves the link (9) and drops its target
+
+        def run(self, **kwargs) -> None:
+            std = self.env.get_domain("std")
+            fmt = self.config.numfig_format["figure"]
+            for node in self.document.findall(addnodes.pending_xref):
+                docname, labelid, _ = std.labels.get(node.get("reftarget", ""), ("", "", ""))
+                if node.get("reftype") != "myst" or not docname:
+                    continue
+                target = self.env.get_doctree(docname).ids.get(labelid)
+                if target is None or std.get_enumerable_node_type(target) != "figure":
+                    continue
+                try:
+                    number = fmt % ".".join(map(str, std.get_fignumber(self.env, self.app.builder, "figure",
+                                                                       docname, target)))
+                except ValueError:   # a figure without a number (in an unnumbered page)
+                    continue
+                if node.astext() != number:
+                    logging.getLogger(__name__).warning(
+                        f"the link to {node['reftarget']} reads {node.astext()!r}: write [{number}](#{node['reftarget']})",
+                        location=node, type="pputils", subtype="figure-link")
+
+    return FigureLinks
+
+
 def setup(app) -> dict:
     from myst_nb.core.variables import create_warning
     from myst_nb.ext.glue.roles import PasteTextRole
@@ -77,4 +116,5 @@ def setup(app) -> dict:
             return super().run()
 
     app.add_role("eval", GluedText(), override=True)
+    app.add_post_transform(_figure_links())
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -8,17 +8,18 @@ What it does, as a student would after ``make lab``: start JupyterLab (token, no
 127.0.0.1, copies of the book's notebooks in a temporary folder so the checkout is never
 written), open them in Debian's chromium and
 
-* open every notebook without running it: the prose is rendered MyST with its computed numbers
-  (saved in the markdown cells with the outputs), the exercises' solutions are collapsed;
 * save chapter 3 unchanged: the same bytes (``git status`` stays clean after a session);
-* run chapter 3 up to the explorer of Fig 3.3 (law (3.5)), move its ``k2`` slider and see the
-  figure change, then set ``k3 = 0.5``, which (3.6) forbids, and see the error message;
-* *Run All* on chapter 3: the kernel re-evaluates every number of the prose, none shows raw.
+* every notebook, one after the other: opened without running, the prose is rendered MyST with its
+  computed numbers (saved in the markdown cells with the outputs) and figure numbers, the
+  exercises' solutions are collapsed; then *Run All*: no cell fails, the kernel re-evaluates every
+  number of the prose and the page reads the same; then one control of each live explorer (35 in
+  chapters 2-5) is moved with the keyboard and its figure changes (the explorer was built in an
+  earlier cell: the inline backend's end-of-cell handling is crossed, as a student crosses it);
+* chapter 3, explorer of Fig 3.3: ``k2`` typed, the figure changes; ``k3 = 0.5``, which (3.6)
+  forbids, shows the error message.
 
-*Run All* only on chapter 3 (the largest: 11 explorers, 79 quoted numbers): on every chapter it
-would add about 15 min on a 2-core machine. Cost here: ~3-9 min (kernel start, the chapter's
-cells, redraws), depending on the machine's load. Every explorer of every chapter is moved in
-a real kernel by ``tests/test_widgets.py`` instead.
+This is the only test that moves every explorer in a real kernel (it replaced a kernel-driven
+one of ``tests/test_widgets.py`` that did the same without a browser).
 """
 from __future__ import annotations
 
@@ -142,110 +143,8 @@ def test_open_and_save_changes_no_byte(lab, browser):
     assert saved == NOTEBOOK.read_bytes(), "JupyterLab rewrote the notebook on save"
 
 
-def test_live_explorer_in_jupyterlab(lab, browser):
-    url, token, _ = lab
-    index = _explorer_index()
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
-    foreign: list[str] = []
-    page.on("request", lambda r: r.url.startswith((url, "data:", "blob:", "ws://127.0.0.1")) or foreign.append(r.url))
-    page.goto(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}", wait_until="domcontentloaded")
-    page.wait_for_function("window.jupyterapp && jupyterapp.shell.currentWidget && "
-                           "jupyterapp.shell.currentWidget.content && "
-                           "jupyterapp.shell.currentWidget.content.widgets.length > 0", timeout=RUN_TIMEOUT_MS)
-    # wait for the kernel, then run every cell above the explorer and the explorer itself
-    page.wait_for_function("(() => { const k = jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
-                           " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
-    page.evaluate(f"""async () => {{
-        const panel = jupyterapp.shell.currentWidget;
-        panel.content.activeCellIndex = {index};
-        await jupyterapp.commands.execute('notebook:run-all-above');
-        panel.content.activeCellIndex = {index};
-        await jupyterapp.commands.execute('notebook:run-cell');
-    }}""")
-    cell = page.locator(".jp-Notebook .jp-Cell").nth(index)
-    cell.locator(".jp-OutputArea-output img").first.wait_for(timeout=RUN_TIMEOUT_MS)
-    shots = Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots"))
-    shots.mkdir(parents=True, exist_ok=True)
-    cell.scroll_into_view_if_needed()
-    errors_above = page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr'], "
-                                ".jp-RenderedText[data-mime-type='application/vnd.jupyter.error']")
-    assert errors_above.count() == 0, f"a cell failed: {errors_above.first.inner_text()[:500]}"
-    before = _figure_src(cell)
-    assert _is_figure(before), f"the explorer shows no figure (img src {before[:40]!r})"
-
-    # move one slider: the figure is redrawn by the kernel
-    k2 = _readout(cell, "k2")
-    k2.click()
-    page.keyboard.press("Control+A")
-    page.keyboard.type("35")
-    page.keyboard.press("Enter")
-    page.wait_for_function(
-        "([i, old]) => { const c = document.querySelectorAll('.jp-Notebook .jp-Cell')[i];"
-        " const img = c && c.querySelector('.jp-OutputArea-output img');"
-        " return img && img.src && img.src !== old; }", arg=[index, before], timeout=REDRAW_TIMEOUT_MS)
-    after = _figure_src(cell)
-    assert after != before and _is_figure(after)
-    cell.screenshot(path=str(shots / "live_lab_slider.png"))
-
-    # an infeasible value: (3.6) needs k3 >= 1; the explorer shows the message, not a traceback
-    k3 = _readout(cell, "k3")
-    k3.click()
-    page.keyboard.press("Control+A")
-    page.keyboard.type("0.5")
-    page.keyboard.press("Enter")
-    message = cell.get_by_text("must be >= 1", exact=False).first
-    message.wait_for(timeout=REDRAW_TIMEOUT_MS)
-    text = message.inner_text()
-    assert "k3 = 0.5" in text and "(3.6)" in text, text
-    assert cell.locator("[data-mime-type='application/vnd.jupyter.error']").count() == 0, "a traceback is shown"
-    cell.screenshot(path=str(shots / "live_lab_error.png"))
-    assert not foreign, f"requests left 127.0.0.1: {foreign[:5]}"
-    page.close()
-
-
 #: MyST that must never show as text in a rendered markdown cell
 RAW_MYST = ("{glue", "{eval}", ":::{", "```{", ":label:", ":class:", "{numref}", "{cite}", "{ref}")
-
-
-def test_run_all_reads_as_on_the_site(lab, browser):
-    """Run All on the chapter: the markdown is rendered MyST (jupyterlab-myst), every computed
-    number of the prose (``{eval}`claims.glued.NAME` ``) shows its value, the solutions of the
-    exercises are collapsed."""
-    url, token, _ = lab
-    cells = json.loads(NOTEBOOK.read_text())["cells"]
-    names = sorted({m for c in cells if c["cell_type"] == "markdown"
-                    for m in re.findall(r"\{eval\}`claims\.glued\.(\w+)`", "".join(c["source"]))})
-    assert names, "the chapter quotes no computed number"
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
-    page.goto(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}", wait_until="domcontentloaded")
-    page.wait_for_function("(() => { const k = window.jupyterapp && jupyterapp.shell.currentWidget &&"
-                           " jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
-                           " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
-    page.evaluate("async () => { await jupyterapp.commands.execute('notebook:run-all-cells'); }")
-    page.wait_for_function("(() => { const p = jupyterapp.shell.currentWidget;"
-                           " return p.sessionContext.session.kernel.status === 'idle' &&"
-                           " !document.querySelector('.jp-InputPrompt')?.textContent.includes('*') &&"
-                           " [...document.querySelectorAll('.jp-InputPrompt')].every(e => !e.textContent.includes('*')); })()",
-                           timeout=4 * RUN_TIMEOUT_MS)
-    page.wait_for_timeout(3000)   # the last markdown cells' expressions come back from the kernel
-    rendered = page.locator(".jp-MarkdownCell .jp-RenderedMarkdown, .jp-MarkdownCell .myst")
-    texts = rendered.all_inner_texts()
-    assert texts, "no rendered markdown cell"
-    raw = [(t[:80], token_) for t in texts for token_ in RAW_MYST if token_ in t]
-    assert not raw, f"raw MyST in rendered markdown: {raw[:5]}"
-    unknown = page.get_by_text("Unknown Directive", exact=False)
-    assert unknown.count() == 0, "a directive jupyterlab-myst does not know"
-    unevaluated = [t for t in texts if "claims.glued." in t]
-    assert not unevaluated, f"numbers not evaluated: {[t[:120] for t in unevaluated[:3]]}"
-    errors = page.locator(".jp-Notebook [data-mime-type='application/vnd.jupyter.error']")
-    assert errors.count() == 0, errors.first.inner_text()[:500]
-    # solutions collapsed: their text is in the page but not visible until opened
-    solution = page.get_by_text("The surprise is the time to the goal", exact=False).first
-    assert solution.count() == 1 and not solution.is_visible(), "a solution is in plain view"
-    shots = Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots"))
-    shots.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(shots / "live_lab_run_all.png"))
-    page.close()
 
 
 CHAPTERS = sorted(p.name for p in NOTEBOOK.parent.glob("*.ipynb"))
@@ -256,20 +155,24 @@ def lab_page(lab, browser):
     """One JupyterLab page for the notebooks opened one after the other (the app loads once)."""
     url, token, _ = lab
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    foreign: list[str] = []
+    page.on("request", lambda r: r.url.startswith((url, "data:", "blob:", "ws://127.0.0.1")) or foreign.append(r.url))
     page.goto(f"{url}/lab?token={token}", wait_until="domcontentloaded")
     page.wait_for_function("window.jupyterapp && jupyterapp.started !== undefined", timeout=RUN_TIMEOUT_MS)
     page.evaluate("async () => { await jupyterapp.started; await jupyterapp.restored; jupyterapp.shell.closeAll(); }")
-    yield page
+    yield page, foreign
     page.close()
 
 
 @pytest.mark.parametrize("name", CHAPTERS)
-def test_every_notebook_reads_on_open(lab_page, name):
-    """Each notebook as a student first sees it in JupyterLab, before running anything: the markdown
-    is rendered MyST, every computed number of the prose shows its value (kept in the cell's
-    metadata with the saved outputs, :func:`pputils.claims.inline.expression_results`), and the
-    solutions of the exercises are collapsed."""
-    page = lab_page
+def test_every_notebook_in_jupyterlab(lab_page, name):
+    """Each notebook as a student meets it in JupyterLab. Opened, before anything runs: the markdown is
+    rendered MyST, every computed number of the prose shows its value (kept in the cell's metadata with
+    the saved outputs, :func:`pputils.claims.inline.expression_results`), every figure reference its
+    number, the solutions of the exercises are collapsed. After *Run All* the same, with the numbers
+    evaluated by the kernel, no cell failed; then one control of each live explorer is moved by the
+    keyboard, in a later cell as far as the kernel is concerned, and its figure changes."""
+    page, foreign = lab_page
     cells = json.loads((NOTEBOOK.parent / name).read_text())["cells"]
     prose = "".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
     n_md = sum(c["cell_type"] == "markdown" for c in cells)
@@ -281,27 +184,138 @@ def test_every_notebook_reads_on_open(lab_page, name):
                            f" return m.length >= {n_md} && m.every(e => e.innerText.trim().length > 0); }})()",
                            timeout=RUN_TIMEOUT_MS)
     values = [e["result"]["data"]["text/plain"] for c in cells for e in c["metadata"].get("user_expressions", [])]
+    links = re.findall(r"\[(Figure [^\]]+)\]\(#fig-", prose)   # their text checked by the book build
+    try:
+        opened = _read(page, panel, md, values + links)
+        page.screenshot(path=str(SHOTS / f"lab_open_{Path(name).stem}.png"))
+        # the API page's reference is written by Sphinx's autodoc (eval-rst blocks), which only the site
+        # renders: JupyterLab shows each block as an unknown directive with its content; help() in a cell
+        # shows the same docstrings. Any other unknown directive fails.
+        assert opened["unknown"] == prose.count("```{eval-rst}"), f"{name}: {opened['unknown']} unknown directives"
+        assert len(values) == prose.count("{eval}`"), f"{name}: an expression without its saved value"
+        _assert_reads(name, "opened", opened, prose)
+
+        # Run All: the kernel evaluates every cell and every expression of the prose again
+        page.wait_for_function("(() => { const k = window.ppOpened.sessionContext.session?.kernel;"
+                               " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
+        page.evaluate("(id) => { window.ppDone = undefined; jupyterapp.commands.execute('notebook:run-all-cells',"
+                      " {semanticWidget: id}).then(r => { window.ppDone = r; }); }", panel)
+        page.wait_for_function("window.ppDone !== undefined", timeout=6 * RUN_TIMEOUT_MS)
+        errors = page.locator(f"#{panel} .jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr'],"
+                              f" #{panel} [data-mime-type='application/vnd.jupyter.error']")
+        assert errors.count() == 0, f"{name}: a cell failed: {errors.first.inner_text()[:500]}"
+        ran = _read(page, panel, md, values + links)
+        page.screenshot(path=str(SHOTS / f"lab_run_all_{Path(name).stem}.png"))
+        _assert_reads(name, "after Run All", ran, prose)
+        assert ran["unknown"] == opened["unknown"]
+
+        dead = []
+        for index in (i for i, c in enumerate(cells) if c["cell_type"] == "code" and "explore(" in "".join(c["source"])):
+            cell = page.locator(f"#{panel} .jp-Notebook .jp-Cell").nth(index)
+            if (problem := _move_first_control(page, cell)) is not None:
+                dead.append(f"cell {index}: {problem}")
+        assert not dead, f"{name}: explorers that did not answer: {dead}"
+        if name == NOTEBOOK.name:
+            _infeasible_value_is_explained(page, panel)
+        assert not foreign, f"requests left 127.0.0.1: {foreign[:5]}"
+    finally:
+        page.evaluate("async () => { const w = window.ppOpened; await w.sessionContext.shutdown(); w.dispose(); }")
+
+
+SHOTS = Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots"))
+SHOTS.mkdir(parents=True, exist_ok=True)
+
+
+def _read(page, panel: str, md: str, wanted: list[str]) -> dict:
+    """What the notebook's rendered markdown shows, once every text of ``wanted`` is there (the
+    expressions' values come after the markdown, one by one) or a minute has passed."""
     deadline = time.monotonic() + 60
-    while True:   # the expressions' values are rendered after the markdown, one by one
+    while True:
         texts = page.locator(md).all_inner_texts()
-        missing = [v for v in values if v not in "\n".join(texts)]
+        missing = [v for v in wanted if v not in "\n".join(texts)]
         if not missing or time.monotonic() > deadline:
             break
         page.wait_for_timeout(250)
-    page.screenshot(path=str(Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots")) / f"lab_open_{Path(name).stem}.png"))
+    box = page.locator(f"#{panel}")
+    return {"texts": texts, "missing": missing,
+            "unknown": box.get_by_text("Unknown Directive", exact=False).count(),
+            "failed": box.locator(".jp-MarkdownCell [data-mime-type='application/vnd.jupyter.stderr']").count(),
+            "shown": box.locator(".jp-MarkdownCell details[open]").count(),
+            "closed": box.locator(".jp-MarkdownCell details:not([open])").count()}
+
+
+def _assert_reads(name: str, when: str, seen: dict, prose: str) -> None:
+    texts = seen["texts"]
     raw = [(t[:80], token_) for t in texts for token_ in RAW_MYST if token_ in t]
-    unknown = page.locator(f"#{panel}").get_by_text("Unknown Directive", exact=False).count()
+    assert not raw, f"{name} {when}: raw MyST in rendered markdown: {raw[:5]}"
+    bare = sorted({m for t in texts for m in re.findall(r"\bfig-[\w-]+", t)})
+    assert not bare, f"{name} {when}: figure references shown as their label: {bare[:5]}"
     unevaluated = [t[:120] for t in texts if "claims.glued." in t]
-    shown = page.locator(f"#{panel} .jp-MarkdownCell details[open]").count()
-    closed = page.locator(f"#{panel} .jp-MarkdownCell details:not([open])").count()
-    page.evaluate("async () => { const w = window.ppOpened; await w.sessionContext.shutdown(); w.dispose(); }")
-    assert not raw, f"{name}: raw MyST in rendered markdown: {raw[:5]}"
-    # the API page's reference is written by Sphinx's autodoc (eval-rst blocks), which only the site
-    # renders: JupyterLab shows each block as an unknown directive with its content; help() in a cell
-    # shows the same docstrings. Any other unknown directive fails.
-    assert unknown == prose.count("```{eval-rst}"), f"{name}: {unknown} directives jupyterlab-myst does not know"
-    assert not unevaluated, f"{name}: numbers shown as their expression: {unevaluated[:3]}"
-    assert len(values) == prose.count("{eval}`"), f"{name}: an expression without its saved value"
-    assert not missing, f"{name}: values not shown: {missing[:5]}"
+    assert not unevaluated, f"{name} {when}: numbers shown as their expression: {unevaluated[:3]}"
+    assert not seen["failed"], f"{name} {when}: {seen['failed']} expressions of the prose failed in the kernel"
+    assert not seen["missing"], f"{name} {when}: values or figure numbers not shown: {seen['missing'][:5]}"
     n_solutions = prose.count("{solution}")
-    assert shown == 0 and closed >= n_solutions, f"{name}: {shown} solutions open, {closed} closed of {n_solutions}"
+    assert seen["shown"] == 0 and seen["closed"] >= n_solutions, (
+        f"{name} {when}: {seen['shown']} solutions open, {seen['closed']} closed of {n_solutions}")
+
+
+def _move_first_control(page, cell) -> str | None:
+    """Move the explorer's first control one step with the keyboard (a slider's handle: right arrow,
+    left at the end of its range; a dropdown: its next option) and wait for a new figure; None when
+    it came, else what went wrong."""
+    img = cell.locator(".jp-OutputArea-output img").first
+    try:
+        img.wait_for(timeout=RUN_TIMEOUT_MS)
+    except Exception:
+        return "no figure"
+    before = img.get_attribute("src") or ""
+    if not _is_figure(before):
+        return f"no figure (img src {before[:40]!r})"
+    control = cell.locator(".widget-slider .noUi-handle, .widget-dropdown select").first
+    control.scroll_into_view_if_needed()
+    if control.evaluate("e => e.tagName") == "SELECT":
+        options = control.locator("option").all_inner_texts()
+        now = control.evaluate("e => e.selectedIndex")
+        control.select_option(index=(now + 1) % len(options))
+        what = f"dropdown {options[now]!r} -> {options[(now + 1) % len(options)]!r}"
+    else:
+        readout = control.locator("xpath=ancestor::*[contains(@class, 'widget-slider')][1]").locator(".widget-readout")
+        old = readout.inner_text()
+        control.focus()
+        page.keyboard.press("ArrowRight")
+        page.wait_for_timeout(200)
+        if readout.inner_text() == old:   # at the end of its range
+            page.keyboard.press("ArrowLeft")
+        what = f"slider {old} -> {readout.inner_text()}"
+    try:
+        page.wait_for_function("([c, old]) => { const img = c.querySelector('.jp-OutputArea-output img');"
+                               " return img && img.src !== old && img.offsetParent !== null; }",
+                               arg=[cell.element_handle(), before], timeout=REDRAW_TIMEOUT_MS)
+    except Exception:
+        return f"{what}: the figure did not change ({cell.inner_text()[-300:]!r})"
+    return None
+
+
+def _infeasible_value_is_explained(page, panel: str) -> None:
+    """Chapter 3, explorer of Fig 3.3: typing k3 = 0.5, which (3.6) forbids, shows the message, not a
+    traceback; k2 typed as a student would changes the figure."""
+    cell = page.locator(f"#{panel} .jp-Notebook .jp-Cell").nth(_explorer_index())
+    before = _figure_src(cell)
+    _readout(cell, "k2").click()
+    page.keyboard.press("Control+A")
+    page.keyboard.type("35")
+    page.keyboard.press("Enter")
+    page.wait_for_function("([c, old]) => { const img = c.querySelector('.jp-OutputArea-output img');"
+                           " return img && img.src !== old; }", arg=[cell.element_handle(), before],
+                           timeout=REDRAW_TIMEOUT_MS)
+    cell.screenshot(path=str(SHOTS / "live_lab_slider.png"))
+    _readout(cell, "k3").click()
+    page.keyboard.press("Control+A")
+    page.keyboard.type("0.5")
+    page.keyboard.press("Enter")
+    message = cell.get_by_text("must be >= 1", exact=False).first
+    message.wait_for(timeout=REDRAW_TIMEOUT_MS)
+    text = message.inner_text()
+    assert "k3 = 0.5" in text and "(3.6)" in text, text
+    assert cell.locator("[data-mime-type='application/vnd.jupyter.error']").count() == 0, "a traceback is shown"
+    cell.screenshot(path=str(SHOTS / "live_lab_error.png"))
