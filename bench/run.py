@@ -195,9 +195,11 @@ def bench_widget_kernel(repeats: int) -> float:
                if m["msg_type"] == "stream"][0]["content"]["text"].split()
         slider, image = ids
         times = []
-        for i in range(repeats + 1):   # the first change warms up (fonts, first layout)
+        # k2 = 10, 11, ...: a figure that differs each time (an identical PNG would send no message);
+        # the first change warms up (fonts, first layout)
+        for i in range(min(repeats, 29) + 1):
             msg = kc.session.msg("comm_msg", {"comm_id": slider, "data": {
-                "method": "update", "state": {"value": 20.0 + 1e-6 * (i + 1)}, "buffer_paths": []}})
+                "method": "update", "state": {"value": 10.0 + i}, "buffer_paths": []}})
             t0 = time.perf_counter()
             kc.shell_channel.send(msg)
             while True:

@@ -290,3 +290,16 @@ def test_every_number_of_the_prose_is_glued_in_its_notebook():
                     if m is None or m.group(1) not in glued:
                         missing.append(f"{path.name}: {expr}")
     assert seen > 200 and not missing, (seen, missing)
+
+
+def test_glue_saved_quotes_another_notebooks_saved_number():
+    """Chapter 6 quotes chapter 5's numbers: glued again from its saved outputs; a name it never glued is refused."""
+    import json
+    from pathlib import Path
+
+    from pputils.claims import glued, inline
+    saved = inline.glued_texts(json.loads((Path(__file__).resolve().parents[1] / "book" / "ch5_ros.ipynb").read_text()))
+    claims.glue_saved("ch5_ros", "hold_3_5")
+    assert glued.hold_3_5 == saved["hold_3_5"] and glued.hold_3_5[0].isdigit()
+    with pytest.raises(KeyError, match="ch5_ros.ipynb glues no text named not_glued"):
+        claims.glue_saved("ch5_ros", "hold_3_13", "not_glued")

@@ -70,6 +70,7 @@ def expression_results(nb) -> None:
 
 
 def _figure_links():
+    from docutils import nodes
     from sphinx import addnodes
     from sphinx.transforms.post_transforms import SphinxPostTransform
     from sphinx.util import logging
@@ -82,11 +83,17 @@ def _figure_links():
         def run(self, **kwargs) -> None:
             std = self.env.get_domain("std")
             fmt = self.config.numfig_format["figure"]
-            for node in self.document.findall(addnodes.pending_xref):
-                docname, labelid, _ = std.labels.get(node.get("reftarget", ""), ("", "", ""))
-                if node.get("reftype") != "myst" or not docname:
-                    continue
-                target = self.env.get_doctree(docname).ids.get(labelid)
+            for node in self.document.findall(lambda n: isinstance(n, (addnodes.pending_xref, nodes.reference))):
+                if isinstance(node, nodes.reference):   # to a target of the same page (myst-parser resolved it)
+                    if not node.get("id_link") or "refid" not in node:
+                        continue
+                    label, docname, target = node["refid"], self.env.docname, self.document.ids.get(node["refid"])
+                else:
+                    label = node.get("reftarget", "")
+                    docname, labelid, _ = std.labels.get(label, ("", "", ""))
+                    if node.get("reftype") != "myst" or not docname:
+                        continue
+                    target = self.env.get_doctree(docname).ids.get(labelid)
                 if target is None or std.get_enumerable_node_type(target) != "figure":
                     continue
                 try:
@@ -96,7 +103,7 @@ def _figure_links():
                     continue
                 if node.astext() != number:
                     logging.getLogger(__name__).warning(
-                        f"the link to {node['reftarget']} reads {node.astext()!r}: write [{number}](#{node['reftarget']})",
+                        f"the link to {label} reads {node.astext()!r}: write [{number}](#{label})",
                         location=node, type="pputils", subtype="figure-link")
 
     return FigureLinks

@@ -12,7 +12,7 @@ written), open them in Debian's chromium and
 * every notebook, one after the other: opened without running, the prose is rendered MyST with its
   computed numbers (saved in the markdown cells with the outputs) and figure numbers, the
   exercises' solutions are collapsed; then *Run All*: no cell fails, the kernel re-evaluates every
-  number of the prose and the page reads the same; then one control of each live explorer (35 in
+  number of the prose and the page reads the same; then one control of each live explorer (33 in
   chapters 2-5) is moved with the keyboard and its figure changes (the explorer was built in an
   earlier cell: the inline backend's end-of-cell handling is crossed, as a student crosses it);
 * chapter 3, explorer of Fig 3.3: ``k2`` typed, the figure changes; ``k3 = 0.5``, which (3.6)
@@ -67,6 +67,7 @@ def lab(tmp_path_factory):
     book.mkdir()
     for nb in NOTEBOOK.parent.glob("*.ipynb"):
         shutil.copy(nb, book / nb.name)
+    shutil.copytree(NOTEBOOK.parent / "data", book / "data")   # three notebooks read data/ from their folder
     settings = work / "settings" / "@jupyterlab" / "notebook-extension"
     settings.mkdir(parents=True)
     # every cell in the DOM (no virtual scrolling), so the test can find the explorer's cell
