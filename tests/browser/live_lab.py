@@ -158,7 +158,9 @@ def lab_page(lab, browser):
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     foreign: list[str] = []
     page.on("request", lambda r: r.url.startswith((url, "data:", "blob:", "ws://127.0.0.1")) or foreign.append(r.url))
-    page.goto(f"{url}/lab?token={token}", wait_until="domcontentloaded")
+    # ?reset: not the workspace another test left (closing its chapter, edited by its kernel, would
+    # ask "Save your work" in a modal dialog that takes every key and click of the tests below)
+    page.goto(f"{url}/lab?reset&token={token}", wait_until="domcontentloaded")
     page.wait_for_function("window.jupyterapp && jupyterapp.started !== undefined", timeout=RUN_TIMEOUT_MS)
     page.evaluate("async () => { await jupyterapp.started; await jupyterapp.restored; jupyterapp.shell.closeAll(); }")
     yield page, foreign
@@ -272,6 +274,8 @@ def _move_first_control(page, cell) -> str | None:
     before = img.get_attribute("src") or ""
     if not _is_figure(before):
         return f"no figure (img src {before[:40]!r})"
+    if page.locator(".jp-Dialog").count():
+        return f"a dialog is in the way: {page.locator('.jp-Dialog').first.inner_text()[:200]!r}"
     control = cell.locator(".widget-slider .noUi-handle, .widget-dropdown select").first
     control.scroll_into_view_if_needed()
     if control.evaluate("e => e.tagName") == "SELECT":
