@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -137,18 +139,31 @@ def test_the_numerical_path_tells_the_printed_316_from_the_corrected():
     assert good["holds"] and not bad["holds"] and bad["violated"] == "V' != claim"
 
 
-@pytest.mark.parametrize("name", ["own_law", "ch2_preliminaries", "ch3_polar"])
+BOOK = Path(__file__).resolve().parents[1] / "book"
+
+#: every notebook with an own-law exercise (label ``ex-...-own...``, or the page "Your own law"): does
+#: its solution's law pass? (Chapter 4's holds its Lyapunov claim but settles too slowly, as the page says.)
+OWN_LAW = {"own_law": True, "ch2_preliminaries": True, "ch3_polar": True, "ch4_time_varying": False, "ch5_ros": True}
+
+
+def test_every_own_law_exercise_is_listed():
+    found = {p.stem for p in BOOK.glob("*.ipynb") if re.search(r":label: ex-[\w-]*-own", p.read_text())}
+    assert found | {"own_law"} == set(OWN_LAW)
+
+
+@pytest.mark.parametrize("name", sorted(OWN_LAW))
 def test_the_own_law_exercises_end_with_the_check(name):
-    """The saved outputs (nbval keeps them current) show a law that passes and one that fails."""
-    from pathlib import Path
-    cells = json.loads((Path(__file__).resolve().parents[1] / "book" / f"{name}.ipynb").read_text())["cells"]
-    start = next(i for i, c in enumerate(cells) if "own-law" in "".join(c["source"]) or "## Check your law"
-                 in "".join(c["source"]))
+    """The saved outputs (nbval keeps them current) show the solution's verdict and a law that
+    fails with a counterexample (a state or a start)."""
+    cells = json.loads((BOOK / f"{name}.ipynb").read_text())["cells"]
+    start = next(i for i, c in enumerate(cells) if re.search(r"own-law|:label: ex-[\w-]*-own|## Check your law",
+                                                             "".join(c["source"])))
     printed = ["".join(o.get("text", "")) for c in cells[start:] if c["cell_type"] == "code"
                and "check(" in "".join(c["source"]) for o in c["outputs"]]
     verdicts = [p.splitlines()[0] for p in printed if p.startswith("law ")]
-    assert any(" passes: " in v for v in verdicts), verdicts
-    assert any(v.endswith("FAILS:") for v in verdicts), verdicts
+    assert any(" passes: " in v for v in verdicts) is OWN_LAW[name], verdicts
+    failing = [p for p in printed if p.startswith("law ") and p.splitlines()[0].endswith("FAILS:")]
+    assert any(re.search(r"at \{'t'|start \[", p) for p in failing), verdicts
 
 
 def test_a_time_varying_law_is_traced_through_its_error_dynamics():
