@@ -605,6 +605,34 @@ def _tv(law: str, ref: str):
     return _ftv().run(law, ref)
 
 
+#: a lateral error above this, proven by a run for all later time (:mod:`pputils.verification.reach`),
+#: refutes a claim of convergence to the goal: a tenth of the goal tolerance, far above the runs' integration error
+RESIDUAL_TOL = 1e-3
+
+
+def _proof(law: str) -> dict:
+    from ..verification.reach import residual
+    return residual(_tv(law, "oscillator"))
+
+
+def _proof_note(law: str, proof: dict) -> str:
+    if proof["bound"] <= RESIDUAL_TOL:
+        return ""
+    start = f"; from the start alone, {proof['a_priori']:.3g} m" if proof["a_priori"] > RESIDUAL_TOL else ""
+    return (f"with the oscillator ({law}) never reaches the goal, for any run length: from t = {proof['t']:.0f} s "
+            f"the reference's remaining motion can remove less lateral error than is left, which stays above "
+            f"{proof['bound']:.3g} m{start}")
+
+
+def _guaranteed(law: str) -> tuple[dict, str, str]:
+    """Convergence with both references: the heating run settles; the oscillator run settles and proves no residual."""
+    h, o, proof = _tv(law, "heating"), _tv(law, "oscillator"), _proof(law)
+    n = {"heating: time to goal [s]": ttg(h), "oscillator: time to goal [s]": ttg(o),
+         "oscillator: proven lateral error for all time [m]": proof["bound"]}
+    ok = [ttg(h) is not None, ttg(o) is not None and proof["bound"] <= RESIDUAL_TOL]
+    return _per_ref(ok, n, _proof_note(law, proof))
+
+
 def iae(res, end: float) -> float:
     """Integral of the pose error over [0, end] (the run's final error held if it stopped earlier)."""
     t, e = res.t, res.goal_error
@@ -664,6 +692,14 @@ def _c_4_3():
             "reversals (4.2)": m.reversals(b.v)}, \
         (HOLDS if ratio <= 1.5 else QUALIFIED if ratio <= 3 else FAILS), \
         ("similar oscillating behaviour, but the error integral differs by this factor" if ratio > 1.5 else "")
+
+
+@claim("4.4/guaranteed", 4, "Figs 4.3-4.4", "section 4.3", "The convergence of the Cartesian coordinates ... is guaranteed in both cases",
+       "law (4.13): time to goal with each reference, and with the oscillator the lateral error the run proves "
+       "for all later time (pputils.verification.reach.residual)",
+       "per reference: holds if the run settles and (oscillator) proves no lateral error above 1 mm for all time")
+def _c_4_4g():
+    return _guaranteed("4.13")
 
 
 @claim("4.4/inputs-vanish", 4, "Figs 4.3-4.4", "section 4.3", "The velocity control inputs are bounded and vanish in short time",
@@ -751,6 +787,16 @@ def _c_4_7b():
         ("" if best == "4.17 oscillator" else f"{best} has the smallest error integral")
 
 
+@claim("4.7/pretty-fast", 4, "Fig 4.7", "section 4.4", "the convergence is pretty fast",
+       "law (4.17), oscillator (Fig 4.7), 30 s: time to goal, and the lateral error the run proves for all later time",
+       "holds if it settles within 10 s; fails if a lateral error above 1 mm is proven for all time (no run length helps)")
+def _c_4_7p():
+    r, proof = _tv("4.17", "oscillator"), _proof("4.17")
+    t = ttg(r)
+    return {"time to goal [s]": t, "proven lateral error for all time [m]": proof["bound"]}, \
+        (FAILS if proof["bound"] > RESIDUAL_TOL else _v(t is not None and t <= 10)), _proof_note("4.17", proof)
+
+
 @claim("4.9/converge-heating", 4, "Fig 4.9", "section 4.4.1", "In both cases the convergence ... is guaranteed",
        "law (4.20), heating function, 60 s: time to goal and largest pose error over the last 10 s",
        "holds if it settles within the run; qualified if the last-10-s error is below 0.1")
@@ -764,12 +810,14 @@ def _c_4_9c():
 
 @claim("4.10/converge-oscillator", 4, "Fig 4.10", "section 4.4.1", "In both cases the convergence ... is guaranteed",
        "law (4.20), oscillator, caption gains (kd = 0.2ρ̄, kn2 = 0.4ρ̄), 60 s: time to goal and largest pose error over the last 10 s",
-       "holds if it settles within the run; qualified if the last-10-s error is below 0.1")
+       "holds if it settles within the run; qualified if the last-10-s error is below 0.1; fails if the run proves "
+       "a lateral error above 1 mm for all later time (pputils.verification.reach.residual)")
 def _c_4_10c():
-    r = _tv("4.20", "oscillator")
+    r, proof = _tv("4.20", "oscillator"), _proof("4.20")
     t, tail = ttg(r), m.tail_max(r.t, r.goal_error)
-    return {"time to goal [s]": t, "max error last 10 s": tail}, \
-        (HOLDS if t is not None else QUALIFIED if tail < 0.1 else FAILS), ""
+    return {"time to goal [s]": t, "max error last 10 s": tail, "proven lateral error for all time [m]": proof["bound"]}, \
+        (FAILS if proof["bound"] > RESIDUAL_TOL else HOLDS if t is not None else QUALIFIED if tail < 0.1 else FAILS), \
+        _proof_note("4.20", proof)
 
 
 @claim("4.9/inputs-vanish", 4, "Figs 4.9-4.10", "section 4.4.1", "the control inputs vanish and are bounded",

@@ -72,10 +72,11 @@ SEARCHES: dict[str, Search] = {s.key: s for s in (
 
 def run_point(search: "Search | str", point: dict) -> dict:
     """Run one grid point; returns the point with ``time_to_goal``, ``tail`` (largest pose error over the
-    last 10 s), ``broken`` (a bound crossed or the run infeasible: the reason) and ``ok`` (the criterion)."""
+    last 10 s), ``broken`` (a bound crossed or the run infeasible: the reason), ``ok`` (the criterion)
+    and, with the oscillator, ``residual``: the lateral error the run proves for all later time (m)."""
     s = SEARCHES[search] if isinstance(search, str) else search
     p = {**s.fixed, **point}
-    broken = ""
+    broken, extra = "", {}
     try:
         if s.kind == "turtle":
             from ..figures import ros
@@ -91,12 +92,15 @@ def run_point(search: "Search | str", point: dict) -> dict:
             base = dict(TEXT_SETTINGS_4_23[s.reference]) if settings == "text" else {}
             res = ftv.run(s.law, s.reference, **{**base, **p})
             t, err = res.t, res.goal_error
+            if s.reference == "oscillator":  # what the run proves for every later time (pputils.verification.reach)
+                from ..verification.reach import residual
+                extra["residual"] = residual(res)["bound"]
     except (ValueError, RuntimeError) as exc:  # infeasible start, bound crossed (BoundViolation), failure
         return {**point, "time_to_goal": None, "tail": None, "broken": f"{type(exc).__name__}", "ok": False}
     ttg = m.settling_time(t, err, m.GOAL_TOL)
     tail = m.tail_max(t, err)
     return {**point, "time_to_goal": ttg, "tail": float(tail), "broken": broken,
-            "ok": bool(ttg is not None and not broken)}
+            "ok": bool(ttg is not None and not broken), **extra}
 
 
 def run_search(search: "Search | str") -> list[dict]:
@@ -124,7 +128,7 @@ def _best(rows: list[dict]) -> dict | None:
 
 
 def _point_text(r: dict) -> str:
-    keys = [k for k in r if k not in ("time_to_goal", "tail", "broken", "ok")]
+    keys = [k for k in r if k not in ("time_to_goal", "tail", "broken", "ok", "residual")]
     return ", ".join(f"{k} = {r[k]:g}" if isinstance(r[k], float) else f"{k} = {r[k]}" for k in keys)
 
 
