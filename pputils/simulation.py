@@ -418,9 +418,8 @@ def simulate(law: "str | Law", q0, t_final: float | None = None, goal=(0.0, 0.0,
 
 
 def _events(s: Setup, stop_tol: float) -> tuple[Callable, list, Callable, list]:
-    """``at(t, y) -> (v, omega, margins)`` (cached: once for all the events of a step); the names
-    of the stop events, ``signs(t, y)`` (of the same sign as each event, the law evaluated only
-    near the goal) and the event functions, for :func:`~pputils._stepper.step`."""
+    """``at(t, y) -> (v, omega, margins)`` (cached: once for all the events of a step), the names of the
+    stop events, ``signs(t, y)`` (each event's sign, the law evaluated only near the goal) and the events."""
     cache, coords_of, heading = {}, FAMILIES[s.law.family].coords, s.law.regulates_heading
 
     def margins(t, y, c=None) -> dict:  # from the coordinates alone: no law evaluated
@@ -438,14 +437,16 @@ def _events(s: Setup, stop_tol: float) -> tuple[Callable, list, Callable, list]:
         v, w = at(t, y)[:2]
         err = goal_error(float(y[0]), float(y[1]), float(y[2]), heading) - stop_tol
         return max(err, (abs(v) + abs(w) if heading else abs(v)) - stop_tol)
-    own = [EVENTS[n] for n in FAMILIES[s.law.family].events]
-    bounded = list(margins(0.0, s.y0))
+    own, bounded, bounds = [EVENTS[n] for n in FAMILIES[s.law.family].events], list(margins(0.0, s.y0)), s.law.bounds
 
-    def signs(t, y) -> list:
+    def signs(t, y) -> list:  # after every step: the margins of margins() without a dict (a step's cost)
         q = y.tolist()
         err = goal_error(q[0], q[1], q[2], heading) - stop_tol
-        m = margins(t, y, coords_of(s, float(t), q, True)) if bounded else {}  # one tolist
-        return [err if err > 0 else goal(t, y), *(ev(t, q) for ev in own), *(m[b] for b in bounded)]
+        out = [err if err > 0 else goal(t, y), *[ev(t, q) for ev in own]]
+        if bounded:
+            c, b = coords_of(s, float(t), q, True), bounds(t, s.p)
+            out += [min(float(c[n]) - float(b[n][0]), float(b[n][1]) - float(c[n])) for n in bounded]
+        return out
     events = [goal, *own, *(lambda t, y, b=b: at(t, y)[2][b] for b in bounded)]
     return at, ["goal", *FAMILIES[s.law.family].events, *("bound:" + b for b in bounded)], signs, events
 
