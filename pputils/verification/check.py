@@ -1,9 +1,9 @@
 """Check your own law: the book's three verifications applied to any law, in one call.
 
-:func:`check` takes a registry key (``"3.16"``) or a law of :func:`pputils.custom_law` and runs
+:func:`check` takes a registry key (``"3.16"``) or a law of :func:`pputils.custom.custom_law` and runs
 
 Lyapunov claim
-    A thesis law: its claim checked by :func:`.symbolic.lyapunov_check`, the appendix's own check
+    A thesis law: its claim checked by ``symbolic.lyapunov_check``, the appendix's own check
     (its transcription, sample and verdict), with the residual compared against the errata's
     (:func:`.symbolic.residual_matches`). Your law, when you gave ``lyapunov=``: V' = dV/dt + grad V . f
     along the closed loop of your family (the rates :mod:`.symbolic` derives from (2.1)). *Symbolically*
@@ -147,13 +147,13 @@ def check(law, *, n_states: int = N_STATES, n_starts: int = N_STARTS, seed: int 
     Parameters
     ----------
     law : str or Law
-        A registry key (``"3.16"``) or a law of :func:`pputils.custom_law`.
+        A registry key (``"3.16"``) or a law of :func:`pputils.custom.custom_law`.
     n_states : int
         Sampled states of the Lyapunov check of a custom law (a thesis law uses the appendix's
-        1,000 points of :func:`.symbolic.lyapunov_check`).
+        1,000 points of ``symbolic.lyapunov_check``).
     n_starts : int
         Seeded feasible starts of the bounds and convergence checks, 1 to
-        :data:`.montecarlo.MAX_POSES`.
+        ``montecarlo.MAX_POSES``.
     seed : int
         Seed of the states and the starts, >= 0.
     reference : str, optional
