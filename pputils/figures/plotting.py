@@ -1029,3 +1029,8 @@ def render_live(fig, colors: int | None = None) -> bytes:
     else:
         img.quantize(colors=colors, method=Image.Quantize.FASTOCTREE).save(buf, format="png", compress_level=7)
     return buf.getvalue()
+
+
+#: the stylesheet link of matplotlib's animation template (``matplotlib._animation_data``): a request
+#: to a CDN, which the offline site and the notebooks drop (the player works without its icons' font)
+CDN_STYLESHEET = re.compile(r'<link rel="stylesheet"\s+href="https://maxcdn\.bootstrapcdn\.com/font-awesome/[^"]*">')

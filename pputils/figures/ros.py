@@ -347,7 +347,7 @@ class _LightAnimation(animation.FuncAnimation):
             img.save(out, format="png", optimize=True)
             return "data:image/png;base64," + base64.b64encode(out.getvalue()).decode("ascii")
 
-        return _FRAME_URI.sub(light, super().to_jshtml(*args, **kwargs))
+        return plotting.CDN_STYLESHEET.sub("", _FRAME_URI.sub(light, super().to_jshtml(*args, **kwargs)))
 
 
 def turtle_summary(*logs: ts.TurtleLog, tol: float = 0.01, arrival_tol: float = 0.05) -> str:

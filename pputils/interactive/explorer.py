@@ -414,12 +414,10 @@ def build(figure: Callable[..., "plt.Figure"], static: dict, defaults: dict | No
                           folder=None if folder is None else uid)
 
 
-#: the stylesheet link of matplotlib's animation template (``matplotlib._animation_data``)
-CDN_STYLESHEET = re.compile(r'<link rel="stylesheet"\s+href="https://maxcdn\.bootstrapcdn\.com/font-awesome/[^"]*">')
-
-
 def _drop_cdn_links(app, doctree) -> None:
     from docutils import nodes
+
+    from ..figures.plotting import CDN_STYLESHEET
 
     for node in doctree.findall(nodes.raw):
         if "html" in node.get("format", "").split() and CDN_STYLESHEET.search(node.astext()):
