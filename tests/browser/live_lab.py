@@ -112,6 +112,21 @@ def lab(tmp_path_factory):
         log.close()
 
 
+def _await_js(page, body: str, arg=None, timeout: float = RUN_TIMEOUT_MS):
+    """Run the async JavaScript function ``body`` (one argument) in the page and return its result.
+    Not ``page.evaluate`` of the async function itself: a promise that JupyterLab keeps pending for
+    long (opening a notebook, shutting a kernel down on a busy machine) can be collected before
+    Playwright gets its result ("Resulting promise was garbage collected"). The function is started,
+    its outcome kept in ``window.ppCall``, and the page polled until it is there."""
+    page.evaluate("([body, arg]) => { window.ppCall = undefined; (0, eval)('(' + body + ')')(arg).then("
+                  " r => { window.ppCall = {ok: r === undefined ? null : r}; },"
+                  " e => { window.ppCall = {error: String(e && e.stack || e)}; }); }", [body, arg])
+    page.wait_for_function("window.ppCall !== undefined", timeout=timeout)
+    outcome = page.evaluate("window.ppCall")
+    assert "error" not in outcome, f"JupyterLab: {outcome['error'][:500]}"
+    return outcome["ok"]
+
+
 def _readout(cell, name: str):
     """The editable number next to slider ``name`` in ``cell``."""
     label = cell.page.locator("label.widget-label", has_text=re.compile(rf"^\s*{re.escape(name)}\s*$"))
@@ -137,7 +152,7 @@ def test_open_and_save_changes_no_byte(lab, browser):
     page.wait_for_function("(() => { const k = window.jupyterapp && jupyterapp.shell.currentWidget &&"
                            " jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
                            " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
-    page.evaluate("async () => { await jupyterapp.commands.execute('docmanager:save'); }")
+    _await_js(page, "async () => { await jupyterapp.commands.execute('docmanager:save'); }")
     page.wait_for_timeout(2000)
     saved = (book / NOTEBOOK.name).read_bytes()
     page.close()
@@ -162,7 +177,7 @@ def lab_page(lab, browser):
     # ask "Save your work" in a modal dialog that takes every key and click of the tests below)
     page.goto(f"{url}/lab?reset&token={token}", wait_until="domcontentloaded")
     page.wait_for_function("window.jupyterapp && jupyterapp.started !== undefined", timeout=RUN_TIMEOUT_MS)
-    page.evaluate("async () => { await jupyterapp.started; await jupyterapp.restored; jupyterapp.shell.closeAll(); }")
+    _await_js(page, "async () => { await jupyterapp.started; await jupyterapp.restored; jupyterapp.shell.closeAll(); }")
     yield page, foreign
     page.close()
 
@@ -179,7 +194,7 @@ def test_every_notebook_in_jupyterlab(lab_page, name):
     cells = json.loads((NOTEBOOK.parent / name).read_text())["cells"]
     prose = "".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
     n_md = sum(c["cell_type"] == "markdown" for c in cells)
-    panel = page.evaluate("async (path) => { const w = await jupyterapp.commands.execute('docmanager:open',"
+    panel = _await_js(page, "async (path) => { const w = await jupyterapp.commands.execute('docmanager:open',"
                           " {path, kernel: {name: 'python3'}}); await w.context.ready; window.ppOpened = w;"
                           " return w.id; }", name)   # kept: a page without focus has no currentWidget
     md = f"#{panel} .jp-MarkdownCell .myst"   # this notebook's cells only
@@ -222,7 +237,7 @@ def test_every_notebook_in_jupyterlab(lab_page, name):
             _infeasible_value_is_explained(page, panel)
         assert not foreign, f"requests left 127.0.0.1: {foreign[:5]}"
     finally:
-        page.evaluate("async () => { const w = window.ppOpened; await w.sessionContext.shutdown(); w.dispose(); }")
+        _await_js(page, "async () => { const w = window.ppOpened; await w.sessionContext.shutdown(); w.dispose(); }")
 
 
 SHOTS = Path(os.environ.get("PP_SHOTS", ROOT / "_build" / "screenshots"))
