@@ -15,10 +15,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pputils import data
 from pputils.verification import montecarlo as mc
 from pputils.simulation import BoundViolation, simulate
 
-DATA = Path(__file__).resolve().parents[1] / "book" / "data" / "montecarlo.json"
+DATA = data.FOLDER / "montecarlo.json"
 N_CHECK = 300
 SEED = 77
 

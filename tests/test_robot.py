@@ -5,6 +5,7 @@ import os
 import numpy as np
 import pytest
 
+from pputils import data
 import pputils
 from pputils.beyond.robot import IDEAL, PIONEER_3DX, Robot, saturate, simulate_robot, simulate_robot_batch, wheel_speeds
 
@@ -148,7 +149,7 @@ def test_import_pputils_loads_no_dask():
     assert out == ["False", "False"]
 
 
-DATA = os.path.join(os.path.dirname(__file__), "..", "book", "data", "limits.parquet")
+DATA = str(data.FOLDER / "limits.parquet")
 
 
 @pytest.mark.slow

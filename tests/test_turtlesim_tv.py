@@ -5,6 +5,7 @@ import os
 import numpy as np
 import pytest
 
+from pputils import data
 from pputils.ros import turtlesim_tv as tv
 
 
@@ -42,7 +43,7 @@ def test_bad_input():
         tv.run_tv("4.20", "heating", integrator="midpoint")
 
 
-DATA = os.path.join(os.path.dirname(__file__), "..", "book", "data", "ros_tv.json")
+DATA = str(data.FOLDER / "ros_tv.json")
 
 
 @pytest.mark.skipif(not os.path.exists(DATA), reason="book/data/ros_tv.json not generated")

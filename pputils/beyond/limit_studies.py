@@ -104,10 +104,11 @@ def specs() -> list[dict]:
 
 # ----------------------------------------------------------------------------- reading
 
-def load(path: str):
-    """(columns, metadata) of the study file."""
+def load(path: str | None = None):
+    """(columns, metadata) of the study file, by default ``book/data/limits.parquet``."""
+    from .. import data
     from .sweep import read_parquet
-    return read_parquet(path)
+    return read_parquet(path or str(data.path("limits.parquet")))
 
 
 def _label(law: str, reference: str) -> str:

@@ -22,14 +22,13 @@ from typing import Callable
 
 import numpy as np
 
+from ..data import FOLDER
 from ..figures import measures as m
 
 __all__ = ["Search", "SEARCHES", "run_point", "run_search", "run_all", "load", "DATA", "summary_rows", "table"]
 
-#: where the precomputed results live (relative to the repository root)
-#: the book's copy, found from the package (``book/`` beside ``pputils/`` in the project), never from the cwd
-DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "book", "data",
-                    "settings_search.json")
+#: where the precomputed results live: the book's data folder (:data:`pputils.data.FOLDER`), never the cwd
+DATA = str(FOLDER / "settings_search.json")
 
 _XD0 = (-3.0, -2.5, -2.0, -1.5, -1.0, -0.5, 0.0, 0.5)
 _VD0 = (-1.0, -0.5, 0.0, 0.5, 1.0)

@@ -67,7 +67,6 @@ def lab(tmp_path_factory):
     book.mkdir()
     for nb in NOTEBOOK.parent.glob("*.ipynb"):
         shutil.copy(nb, book / nb.name)
-    shutil.copytree(NOTEBOOK.parent / "data", book / "data")   # three notebooks read data/ from their folder
     settings = work / "settings" / "@jupyterlab" / "notebook-extension"
     settings.mkdir(parents=True)
     # every cell in the DOM (no virtual scrolling), so the test can find the explorer's cell
