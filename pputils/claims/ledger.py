@@ -12,6 +12,7 @@ one core, most of it the gain search of Fig 4.15 (:mod:`pputils.figures.tuning`)
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable
@@ -167,7 +168,15 @@ def _min_margin(margins: dict) -> float:
 
 
 def _all_respected(res) -> bool:
-    return all(v["respected"] for v in res.margins().values())
+    return res.status != "violated" and all(v["respected"] for v in res.margins().values())
+
+
+def _bounded(run, *args, **kw):
+    """``run(*args, **kw)`` of a figure module with a bound crossing returned (status "violated",
+    the trajectory up to it) instead of raised, so that a bound claim can fail rather than crash."""
+    from ..figures import plotting
+    with plotting.show_crossings():
+        return run(*args, **kw)
 
 
 # ============================================================================= chapter 2
@@ -201,7 +210,7 @@ def _c_2_3a():
        "law (2.19): smallest distance of x and y to their envelopes over the run (SimulationResult.margins)",
        "holds if both margins are positive")
 def _c_2_3b():
-    res = _fp().run_2_3()
+    res = _bounded(_fp().run_2_3)
     mg = res.margins()
     return {"margin x [m]": mg["ex"]["margin"], "margin y [m]": mg["ey"]["margin"]}, _v(_all_respected(res)), ""
 
@@ -222,6 +231,93 @@ def _c_2_21():
 
 
 # ============================================================================= chapter 3
+
+def path_gap(a, b) -> float:
+    """Largest distance [m] between the positions of two runs sampled on the same grid (over the shorter run)."""
+    n = min(a.t.size, b.t.size)
+    return float(np.max(np.hypot(a.x[:n] - b.x[:n], a.y[:n] - b.y[:n])))
+
+
+def total_variation(x) -> float:
+    """Sum of |x[i+1] - x[i]|: |x(0) - x(end)| for a monotone signal, more for every overshoot."""
+    return m.total_increase(x) + m.total_increase(-np.asarray(x, dtype=float))
+
+
+#: two starts 2 mm apart on either side of the half-line where γ jumps between π and -π (the robot
+#: at (1, 0) facing away from the goal); the continuity claim compares their paths
+SPLIT_STARTS = ((1.0, 1e-3, 0.0), (1.0, -1e-3, 0.0))
+
+
+@claim("3.1/Vdot", 3, "(3.3)", "section 3.1", "V̇ = -k1 r² cos²γ - k2 γ² ≤ 0",
+       "sympy: V' of V = (r² + γ² + k3δ²)/2 along (3.2) with law (3.3) minus the printed V̇ "
+       "(pputils.verification.symbolic.lyapunov_check), and the total increase of V along the run of Fig 3.2",
+       "holds if the residual is zero (symbolically, or at 1000 random points) and V never increases (< 1e-6)")
+def _c_3_1v():
+    from ..verification.symbolic import lyapunov_check
+    chk = lyapunov_check("3.3")
+    inc = m.total_increase(_fp().run_3_2().V)
+    return {"largest |V' - printed V̇|": chk.max_abs_residual, "decided by": chk.decided_by,
+            "total increase of V": inc}, _v(chk.holds and inc < 1e-6), ""
+
+
+@claim("3.1/inputs-bounded", 3, "(3.3)", "section 3.1", "The control inputs are bounded and well defined for all the values of γ",
+       "sympy limit at γ = 0 of sin γ cos γ / γ, the only 0/0 factor of (3.3), and its largest |value| on 20001 "
+       "points of [-π, π] (pputils.performance.sincos_over)",
+       "holds if the limit is finite and the factor stays within [-1, 1], so |ω| ≤ k2|γ| + k1|γ + k3δ|")
+def _c_3_1b():
+    import sympy as sp
+    from .. import performance as pf
+    g = sp.Symbol("gamma", real=True)
+    lim = sp.limit(sp.sin(g) * sp.cos(g) / g, g, 0)
+    peak = float(np.max(np.abs(pf.sincos_over(np.linspace(-np.pi, np.pi, 20001)))))
+    return {"limit at γ = 0": str(lim), "largest |sin γ cos γ / γ|": peak}, \
+        _v(bool(lim.is_finite) and peak <= 1 + 1e-12), ""
+
+
+@claim("3.1/discontinuous", 3, "(3.3)", "section 3.1", "the behavior ... is not continuous with respect to the initial state",
+       "law (3.3), k = (1, 3, 2), from (1, ±0.001, 0): two starts 2 mm apart on either side of the half-line where "
+       "γ jumps between π and -π (facing away from the goal); largest distance between the two paths",
+       "holds if the paths separate by more than 100 times the distance of the starts")
+def _c_3_1d():
+    fp = _fp()
+    a, b = (fp.run("3.3", q) for q in SPLIT_STARTS)
+    start = math.dist(SPLIT_STARTS[0][:2], SPLIT_STARTS[1][:2])
+    gap = path_gap(a, b)
+    return {"distance of the starts [m]": start, "largest distance of the paths [m]": gap}, _v(gap > 100 * start), ""
+
+
+#: seeded feasible starts per proposition claim (the sampler of the Monte Carlo appendix)
+GLOBAL_STARTS, GLOBAL_SEED = 20, 2013
+
+
+@functools.lru_cache(maxsize=None)
+def _global_batch(law: str) -> dict:
+    from ..verification import montecarlo as mc
+    q0s, _ = mc.sample_poses(law, GLOBAL_STARTS, GLOBAL_SEED)
+    return mc.run_batch(law, q0s)
+
+
+def _global(law: str) -> tuple[dict, str, str]:
+    """Proposition claim: every sampled start settles at the goal pose within the law's run and crosses no bound."""
+    b = _global_batch(law)
+    n = b["time_to_goal"].size
+    settled = int(np.isfinite(b["time_to_goal"]).sum())
+    crossed = int(sum(v.sum() for v in b["violated"].values()))
+    ok = crossed == 0 and settled == n
+    part = crossed == 0 and settled >= 0.9 * n
+    return {"starts": n, "settle within the run": settled, "cross a bound": crossed,
+            "largest final pose error": float(np.max(b["final_error"]))}, \
+        (HOLDS if ok else QUALIFIED if part else FAILS), \
+        ("" if ok else f"{n - settled} of {n} starts end above the goal tolerance at the end of their run"
+         + (f"; {crossed} cross a bound" if crossed else ""))
+
+
+_GLOBAL_MEASURE = ("{n} seeded feasible starts in [-2, 2]² (pputils.verification.montecarlo.sample_poses, seed {s}), "
+                   "batch simulation at the figure's settings and run length: starts whose pose error settles below 0.01, "
+                   "bound crossings")
+_GLOBAL_CRITERION = ("holds if every start settles and none crosses a bound; qualified if at least 90 % settle and "
+                     "none crosses; fails otherwise")
+
 
 @claim("3.2/converge", 3, "Fig 3.2", "section 3.1", "all the coordinates converge",
        "law (3.3), k = (1, 3, 2): time to goal (settling of the pose error below 0.01)",
@@ -282,7 +378,7 @@ def _c_3_3s():
        "law (3.5) at t = 0: share of the gain term k2·γ(0) in ω(0); ω(0) with the envelope's decay slowed "
        "to l = 0.3 (α ten times smaller)",
        "holds if the gain term is more than half of ω(0); qualified if the envelope terms (α, which enter "
-       "multiplied by k3) carry most of it")
+       "multiplied by k3) carry most of it (slowing the envelope halves ω(0) at least); fails otherwise")
 def _c_3_3cause():
     fp = _fp()
     res = fp.run_3_3()
@@ -290,9 +386,11 @@ def _c_3_3cause():
     k2term = float(res.params["k2"] * res.gamma[0])
     slow = float(fp.run_3_3(l=0.3).omega[0])
     share = k2term / w0
+    envelope = abs(slow) < 0.5 * abs(w0)   # the α terms (which k3 scales) carry most of ω(0)
     return {"ω(0) [rad/s]": w0, "k2·γ(0) [rad/s]": k2term, "share of k2·γ(0)": share,
-            "ω(0) with l = 0.3 [rad/s]": slow}, _v(True, qualified=share <= 0.5), \
-        ("most of ω(0) comes from the envelope terms in α (scaled by k3), not from k2" if share <= 0.5 else "")
+            "ω(0) with l = 0.3 [rad/s]": slow}, (HOLDS if share > 0.5 else QUALIFIED if envelope else FAILS), \
+        ("most of ω(0) comes from the envelope terms in α (scaled by k3), not from k2" if share <= 0.5 and envelope
+         else "")
 
 
 @claim("3.5/faster-equal-gains", 3, "Fig 3.5", "section 3.2", "on equal terms ... faster than the original one",
@@ -318,8 +416,14 @@ def _c_3_5r():
 @claim("3.4/bound", 3, "Fig 3.4", "section 3.2", "r evolves within the prescribed performance predefined bounds",
        "law (3.5), run of Fig 3.3: smallest distance of r to (-Mρ, ρ)", "holds if the margin is positive")
 def _c_3_4():
-    res = _fp().run_3_3()
+    res = _bounded(_fp().run_3_3)
     return {"margin [m]": res.margins()["r"]["margin"]}, _v(_all_respected(res)), ""
+
+
+@claim("P3.1/global", 3, "Prop. 3.1, law (3.5)", "section 3.2", "globally asymptotically driven to the posture ... r respects the prescribed limits",
+       _GLOBAL_MEASURE.format(n=GLOBAL_STARTS, s=GLOBAL_SEED), _GLOBAL_CRITERION)
+def _c_p31():
+    return _global("3.5")
 
 
 @claim("3.6/Vdot", 3, "(3.6)", "section 3.2", "provided that k3 ≥ 1 ... V̇ is non-increasing",
@@ -358,7 +462,7 @@ def _c_3_6v():
 @claim("3.7/bound", 3, "Fig 3.7", "section 3.3.3", "the coordinate γ never leaves the defined set of values",
        "law (3.9): smallest distance of γ to ±π/2", "holds if positive")
 def _c_3_7():
-    res = _fp().run_3_6()
+    res = _bounded(_fp().run_3_6)
     return {"margin [rad]": res.margins()["gamma"]["margin"]}, _v(_all_respected(res)), ""
 
 
@@ -367,6 +471,12 @@ def _c_3_7():
 def _c_3_10v():
     inc = m.total_increase(_fp().run_3_6().V)
     return {"total increase of V": inc}, _v(inc < 1e-6), ""
+
+
+@claim("P3.2/global", 3, "Prop. 3.2, law (3.9)", "section 3.3.3", "globally asymptotically driven to the posture ... γ respects the prescribed limits",
+       _GLOBAL_MEASURE.format(n=GLOBAL_STARTS, s=GLOBAL_SEED), _GLOBAL_CRITERION)
+def _c_p32():
+    return _global("3.9")
 
 
 def _r38():
@@ -412,6 +522,29 @@ def _c_3_8w():
     b = _fp().run_3_6()
     a, bb = m.peak_abs(c.t, c.omega, 0, 1), m.peak_abs(b.t, b.omega, 0, 1)
     return {"(3.13c) [rad/s]": a, "(3.9) [rad/s]": bb}, _v(a > bb), ""
+
+
+def _changed(a, b, share: float = 0.2) -> bool:
+    """``b`` differs from ``a`` by more than ``share`` of ``a`` (a settling time that disappears counts)."""
+    if a is None or b is None:
+        return (a is None) != (b is None)
+    return abs(b - a) > share * abs(a)
+
+
+@claim("3.8/steer-cause", 3, "Fig 3.8", "section 3.3.3", "These facts are related to the modulating function, which affects also ... ω",
+       "law (3.13c), Fig 3.8: peak |ω| over the first 1 s and settling of |δ| below 0.01 rad, with ρ(t) as in the "
+       "figure (L = 2) and decaying ten times slower (L = 0.2)",
+       "holds if the slower envelope changes both the steering peak and the δ settling time by more than 20 %; "
+       "qualified if one of them")
+def _c_3_8c():
+    fp = _fp()
+    a, b = fp.run_3_8(corrected=True), fp.run_3_8(corrected=True, l=0.2)
+    pa, pb = m.peak_abs(a.t, a.omega, 0, 1), m.peak_abs(b.t, b.omega, 0, 1)
+    da, db = coord_settling(a, "delta"), coord_settling(b, "delta")
+    w, d = _changed(pa, pb), _changed(da, db)
+    return {"peak |ω| L = 2 [rad/s]": pa, "peak |ω| L = 0.2 [rad/s]": pb, "δ settles, L = 2 [s]": da,
+            "δ settles, L = 0.2 [s]": db}, (HOLDS if w and d else QUALIFIED if w or d else FAILS), \
+        ("" if w == d else "the envelope changes the steering peak only" if w else "the envelope changes the δ settling only")
 
 
 @claim("3.8/converge-printed", 3, "Fig 3.8 (3.13 as printed)", "section 3.3.3 (Prop. of (3.13))",
@@ -461,7 +594,7 @@ def _c_3_9a():
 @claim("3.9b/bound", 3, "Fig 3.9b", "section 3.3.3", "this bounds are fully satisfied",
        "smallest distance of γ to ±(π/2)ρ(t) under (3.13c) and printed (3.13)", "holds if both positive")
 def _c_3_9b():
-    c, p = _r38()
+    c, p = _bounded(_r38)
     return {"margin (3.13c) [rad]": c.margins()["gamma"]["margin"], "margin (3.13) [rad]": p.margins()["gamma"]["margin"]}, \
         _v(_all_respected(c) and _all_respected(p)), ""
 
@@ -519,6 +652,20 @@ def _c_3_10w():
         (f"not higher than under ({', '.join(lower)})" if lower else "")
 
 
+@claim("3.10/steer-cause", 3, "Fig 3.10", "section 3.4", "This is due also to the parameters and to the modulating function",
+       "law (3.16), Fig 3.10: peak |ω| over the first 0.5 s at the figure's settings, with k2 halved (10) and with "
+       "ρ_γ(t) decaying ten times slower (L_γ = 0.4)",
+       "holds if each change moves the peak by more than 20 %; qualified if one does")
+def _c_3_10c():
+    fp = _fp()
+    runs = {"figure": fp.run_3_10(), "k2 = 10": fp.run_3_10(k2=10.0), "L_γ = 0.4": fp.run_3_10(l_g=0.4)}
+    p = {k: m.peak_abs(r.t, r.omega, 0, 0.5) for k, r in runs.items()}
+    gain, env = _changed(p["figure"], p["k2 = 10"]), _changed(p["figure"], p["L_γ = 0.4"])
+    return {f"{k} [rad/s]": v for k, v in p.items()}, (HOLDS if gain and env else QUALIFIED if gain or env else FAILS), \
+        ("" if gain == env else "the gains move the peak, the modulating function does not" if gain
+         else "the modulating function moves the peak, the gains do not")
+
+
 @claim("3.11a/barrier", 3, "Fig 3.11a", "section 3.4", "converges to zero and also has a fast dynamics",
        "-ln cos(γ/ρ_γ) under (3.16): value at the end and the time after which it stays below 0.01",
        "holds if it ends below 1e-3 and settles below 0.01 before the time to goal")
@@ -534,17 +681,15 @@ def _c_3_11a():
 @claim("3.11b/gamma-bound", 3, "Fig 3.11b", "section 3.4", "these bounds are fully satisfied (γ)",
        "law (3.16): smallest distance of γ to ±(π/2)ρ_γ(t)", "holds if positive")
 def _c_3_11b():
-    res = _fp().run_3_10()
-    mg = res.margins()["gamma"]
-    return {"margin [rad]": mg["margin"]}, _v(mg["respected"]), ""
+    res = _bounded(_fp().run_3_10)
+    return {"margin [rad]": res.margins()["gamma"]["margin"]}, _v(_all_respected(res)), ""
 
 
 @claim("3.11c/r-bound", 3, "Fig 3.11c", "section 3.4", "these bounds are fully satisfied (r)",
        "law (3.16): smallest distance of r to (-M_r ρ_r, ρ_r)", "holds if positive")
 def _c_3_11c():
-    res = _fp().run_3_10()
-    mg = res.margins()["r"]
-    return {"margin [m]": mg["margin"]}, _v(mg["respected"]), ""
+    res = _bounded(_fp().run_3_10)
+    return {"margin [m]": res.margins()["r"]["margin"]}, _v(_all_respected(res)), ""
 
 
 @claim("3.17/Vdot", 3, "(3.17)", "section 3.4", "Differentiating V ... we obtain (3.17) ≤ 0",
@@ -557,6 +702,12 @@ def _c_3_17():
     g = float(np.max(np.abs(gap)))
     return {"total increase of V": inc, "largest |dV/dt - (3.17)|": g}, _v(inc < 1e-6, qualified=g >= 0.1), \
         ("V decreases on this run, but not at the claimed rate: the printed law does not give (3.17)" if g >= 0.1 else "")
+
+
+@claim("P3.3/global", 3, "Prop. 3.3, law (3.16)", "section 3.4", "globally asymptotically driven to the posture ... r and γ respect the prescribed limits",
+       _GLOBAL_MEASURE.format(n=GLOBAL_STARTS, s=GLOBAL_SEED), _GLOBAL_CRITERION)
+def _c_p33():
+    return _global("3.16")
 
 
 @claim("3.12/initial-greater", 3, "Fig 3.12", "section 3.4", "the initial velocities are greater ... the original controller",
@@ -584,6 +735,184 @@ def _c_3_12d():
     verdict = HOLDS if bv and bw else QUALIFIED if bv or bw else FAILS
     note = "" if verdict != QUALIFIED else ("holds for v but not for ω" if bv else "holds for ω but not for v")
     return n, verdict, note
+
+
+@claim("3.12/coords-smoother", 3, "Fig 3.12", "section 3.4", "the obtained inputs and co-ordinates evolutions are smoother",
+       "equal time to goal (Fig 3.12): total variation of r, γ and δ over the run divided by |value at t = 0| "
+       "(1 for a monotone decay to zero), (3.16) against (3.3) tuned",
+       "holds if (3.16) has the smaller ratio for all three coordinates; qualified for two")
+def _c_3_12c():
+    o, p = _fp().run_3_12()
+    n, wins = {}, 0
+    for name in ("r", "gamma", "delta"):
+        a, b = (total_variation(res.coords[name]) / abs(float(res.coords[name][0])) for res in (p, o))
+        n[f"{name} (3.16)"], n[f"{name} (3.3)"] = a, b
+        wins += int(a < b)
+    return n, (HOLDS if wins == 3 else QUALIFIED if wins == 2 else FAILS), \
+        ("" if wins in (0, 3) else f"smoother in {wins} of the 3 coordinates")
+
+
+# ----------------------------------------------------------------------------- appendices A and C (analytic claims)
+
+def a5_term(x, M: float):
+    """1/ε - Jγ/ε² of (A.5), (C.11) with ε = T_b(x), x = γ/ρ, J = dε/dγ (ρ scales out: Jγ = x T_b'(x))."""
+    from .. import performance as pf
+    T = pf.T_b(x, M)
+    return 1 / T - x * pf.dT(x, M) / T**2
+
+
+#: points approaching γ = 0 at which the term of (A.5) is evaluated
+A5_POINTS = (1e-2, 1e-3, 1e-4)
+
+
+@claim("A.5/unbounded", 3, "(A.5), (C.11)", "appendix A; appendix C.2", "The only unbounded term ... (1/ε - Jγ/ε²)",
+       "the term with ε = T_b(γ/ρ) (pputils.performance), M = 0.1, 0.5, 1, at γ/ρ = ±1e-2, ±1e-3, ±1e-4, "
+       "approaching γ = 0 where γ converges",
+       "holds if it grows as γ → 0 (|value at 1e-4| > 10 |value at 1e-2| + 1); fails if it has a limit there "
+       "(the last two values within 1e-2 of each other on each side)")
+def _c_a5():
+    n, grows, limit = {}, False, True
+    for Mv in (0.1, 0.5, 1.0):
+        for sign in (1.0, -1.0):
+            f = [float(a5_term(sign * x, Mv)) for x in A5_POINTS]
+            grows = grows or abs(f[-1]) > 10 * abs(f[0]) + 1
+            limit = limit and abs(f[-1] - f[-2]) < 1e-2
+            if sign > 0:
+                n[f"M = {Mv:g}, γ/ρ = {A5_POINTS[-1]:g}"] = f[-1]
+    return n, (HOLDS if grows else FAILS if limit else QUALIFIED), \
+        ("" if grows else "the term tends to a finite value as γ → 0; it grows only at the edges of the performance "
+         "domain, which the transformation keeps γ away from" if limit else "neither grows nor settles on the points")
+
+
+@claim("A.8/limit", 3, "(A.8)", "appendix A", "lim (tan γ̂ - γ̂)/tan² γ̂ = 0",
+       "pputils.verification.symbolic.limit_A8 (sympy limit at 0)", "holds if the limit is 0")
+def _c_a8():
+    from ..verification.symbolic import limit_A8
+    lim = limit_A8()
+    return {"limit": str(lim)}, _v(lim == 0), ""
+
+
+@claim("C.1/mu", 3, "(C.1)", "appendix C.1", "εJe ≥ με² with μ a positive constant",
+       "pputils.verification.symbolic.mu_inequality: infimum of εJe/ε² over the performance domain at M = 0.1 "
+       "(law (3.5), Fig 3.3), for T_b (the transformation of pputils) and T_a",
+       "holds if positive for both; qualified if for T_b only; fails if not for T_b")
+def _c_c1():
+    from ..verification.symbolic import mu_inequality
+    b, a = mu_inequality(0.1, "b"), mu_inequality(0.1, "a")
+    ta = a["mu"] if a["holds"] else "none: εJe < 0 for {:.3g} < ê < {:.3g}".format(*a["negative_on"])
+    return {"μ, T_b": b["mu"], "μ, T_a": ta}, (HOLDS if a["holds"] and b["holds"] else QUALIFIED if b["holds"] else FAILS), \
+        ("the thesis does not say which transformation; the inequality needs T_b" if b["holds"] and not a["holds"] else "")
+
+
+@claim("C.3/limits", 3, "(C.3)", "appendix C.1", "tend to zero and 1 respectively as γ → 0",
+       "sympy limits at γ = 0 of the two factors printed in (C.3), -1/γ + 2cos²γ/γ - sinγcosγ/γ² and "
+       "(2 sinγ cosγ - sin²γ)/γ², and of d/dγ (sin²γ/γ), the factor the second stands for",
+       "holds if the printed factors tend to 0 and 1; qualified if the second does only once corrected")
+def _c_c3():
+    import sympy as sp
+    g = sp.Symbol("gamma", real=True)
+    s, c = sp.sin(g), sp.cos(g)
+    first = sp.limit(-1 / g + 2 * c**2 / g - s * c / g**2, g, 0)
+    printed = sp.limit((2 * s * c - s**2) / g**2, g, 0, "+")
+    derived = sp.limit(sp.diff(s**2 / g, g), g, 0)
+    ok = first == 0 and printed == 1
+    return {"first factor": str(first), "second, as printed (γ → 0+)": str(printed), "d/dγ (sin²γ/γ)": str(derived)}, \
+        (HOLDS if ok else QUALIFIED if first == 0 and derived == 1 else FAILS), \
+        ("the printed second factor lacks a factor γ in its first term and diverges; d/dγ (sin²γ/γ) tends to 1"
+         if not ok and first == 0 and derived == 1 else "")
+
+
+@claim("C.4/sin-ratio", 3, "(C.4), (D.2)", "appendix C.4; appendix D.2", "lim sin γ / sin γ̂ = ρ(t)",
+       "pputils.verification.symbolic.limit_sin_ratio (sympy limit at γ = 0, generic ρ > 0)",
+       "holds if the limit is ρ")
+def _c_c4():
+    import sympy as sp
+    from ..verification.symbolic import limit_sin_ratio
+    lim = limit_sin_ratio()
+    return {"limit": str(lim)}, _v(lim == sp.Symbol("rho", positive=True)), ""
+
+
+@claim("C.5/bracket", 3, "(C.24), (D.5), (D.7)", "appendices C.5, D.2, D.3", "is bounded as γ̂ ≠ 0, and it tends to zero as γ̂ → 0",
+       "sympy limit at γ = 0 of cos γ / sin γ̂ - (1/ρ) (sin γ / sin γ̂)(cos γ̂ / sin γ̂), γ̂ = γ/ρ, generic ρ > 0",
+       "holds if the limit is 0")
+def _c_c5():
+    import sympy as sp
+    g, rho = sp.Symbol("gamma", real=True), sp.Symbol("rho", positive=True)
+    gh = g / rho
+    lim = sp.limit(sp.cos(g) / sp.sin(gh) - sp.sin(g) * sp.cos(gh) / (rho * sp.sin(gh)**2), g, 0)
+    return {"limit": str(lim)}, _v(lim == 0), ""
+
+
+@functools.lru_cache(maxsize=None)
+def _appendix_c() -> dict:
+    from ..verification.symbolic import appendix_c_checks
+    return appendix_c_checks()
+
+
+@claim("C.8/Vdot", 3, "(C.8)", "appendix C.2", "With this control law we have V̇ = -k1 r² cos²γ - k2 ε²J² ≤ 0",
+       "sympy: V' of (C.4) along (3.2) with law (C.6)-(C.7) minus (C.8), generic ρ(t) and T "
+       "(pputils.verification.symbolic.appendix_c_checks)", "holds if the residual is zero")
+def _c_c8():
+    res = _appendix_c()["C.6"]
+    return {"residual": str(res["residual"])}, _v(res["holds"]), ""
+
+
+@claim("C.13/Vdot", 3, "(C.13)", "appendix C.2", "With this control law we have V̇ = ... - k3 δ² sin²γ ≤ 0",
+       "sympy: V' of (C.4) along (3.2) with law (C.12) as printed minus (C.13), generic ρ(t) and T "
+       "(pputils.verification.symbolic.appendix_c_checks)", "holds if the residual is zero")
+def _c_c13():
+    res = _appendix_c()["C.12"]
+    return {"residual": str(res["residual"])}, _v(res["holds"]), \
+        ("" if res["holds"] else "the printed ω̃ has k1 - k3 r² where k1 + k3 r² cancels the cross term (see the errata)")
+
+
+#: settings of the run of law (C.6), which the thesis does not simulate: Fig 3.2's gains and Fig 3.8's envelope on γ, M = 1
+C6_SETTINGS = {"k1": 1.0, "k2": 3.0, "rho0": math.pi / 2, "rho_inf": 0.1, "l": 2.0, "M": 1.0}
+
+
+@functools.lru_cache(maxsize=None)
+def law_c6():
+    """Law (C.6)-(C.7) of appendix C.2 (prescribed performance on γ through T_b), as a :func:`pputils.custom_law`."""
+    from .. import performance as pf
+    from ..custom import custom_law
+
+    def control(t, r, gamma, delta, p):
+        rh = pf.rho(t, p["rho0"], p["rho_inf"], p["l"])
+        eps, J = pf.T_b(gamma / rh, p["M"]), pf.jacobian(gamma / rh, rh, p["M"])
+        v = p["k1"] * r * np.cos(gamma)
+        w_tilde = p["k1"] / J * delta * pf.sincos_over(gamma) / pf.eps_over_e(gamma, rh, p["M"])   # (C.7)
+        return v, p["k2"] * eps * J + pf.alpha(t, p["rho0"], p["rho_inf"], p["l"]) * gamma + np.sin(gamma) / r * v + w_tilde
+
+    def bounds(t, p):
+        rh = pf.rho(t, p["rho0"], p["rho_inf"], p["l"])
+        return {"gamma": (-p["M"] * rh, rh)}
+
+    return custom_law(control, params=C6_SETTINGS, bounds=bounds, t_final=30.0, key="C.6",
+                      title="appendix C.2: prescribed performance on gamma (C.6)-(C.7)")
+
+
+def run_c6():
+    """Law (C.6) from (-1, -1, 0), 30 s (a bound crossing is returned, not raised)."""
+    from ..simulation import simulate
+    return simulate(law_c6(), _fp().Q0, dt=0.01, on_violation="return")
+
+
+def settles_off_zero(res, name: str, last: float = 10.0) -> tuple[float, float]:
+    """(|final value|, range over the last ``last`` s) of coordinate ``name``: a value that settles off zero
+    has the first above the goal tolerance and the second small."""
+    tw, xw = m.window(res.t, res.coords[name], float(res.t[-1]) - last, None)
+    return abs(float(xw[-1])), float(np.ptp(xw))
+
+
+@claim("C.2/delta-settles", 3, "(C.6)", "appendix C.2", "δ does not converge to zero but it settles on another value",
+       "law (C.6)-(C.7) simulated from (-1, -1, 0) for 30 s (thesis gives no settings: k1 = 1, k2 = 3, "
+       "ρ0 = π/2, ρ∞ = 0.1, L = 2, M = 1): final |δ| and the range of δ over the last 10 s",
+       "holds if δ ends above 0.01 rad and varies by less than 1e-3 rad over the last 10 s")
+def _c_c2():
+    res = run_c6()
+    final, spread = settles_off_zero(res, "delta")
+    return {"final |δ| [rad]": final, "range of δ, last 10 s [rad]": spread, "final r [m]": float(res.r[-1])}, \
+        _v(res.status != "violated" and final > 0.01 and spread < 1e-3), ""
 
 
 # ============================================================================= chapter 4
@@ -648,6 +977,29 @@ def _c_4_1o():
     return {"reversals of v": n}, _v(n >= 5), ""
 
 
+@claim("4.1/oscillating-cause", 4, "Fig 4.1", "section 4.2", "This is strictly related to the action of the heating function ... a modulated sine",
+       "law (4.2), heating function, 60 s: reversals of v against the sign changes of sin t, the heating function's "
+       "carrier, over the same run", "holds if the two counts differ by at most 2")
+def _c_4_1c():
+    r = _tv("4.2", "heating")
+    nv, ns = m.reversals(r.v), m.reversals(np.sin(r.t))
+    return {"reversals of v": nv, "sign changes of sin t": ns}, _v(abs(nv - ns) <= 2), ""
+
+
+@claim("4.8/damping", 4, "(4.8)", "section 4.2", "k̄d < 2k̄N (strong damping condition)",
+       "sympy discriminant of s² + k̄d s + k̄N² (pputils.verification.symbolic.oscillator_roots) at Fig 4.2's "
+       "k̄d = 0.4, k̄N² = 2; sign changes of v_d in the run of Fig 4.2",
+       "holds if the roots are real (no oscillation) when k̄d < 2k̄N; fails if they are complex")
+def _c_4_8():
+    from ..verification.symbolic import oscillator_roots
+    disc = oscillator_roots()["discriminant"]
+    r = _tv("4.2", "oscillator")
+    val = float(disc.subs({s: (r.params["kd"] if s.name == "\\bar{k}_d" else math.sqrt(r.params["kn2"]))
+                           for s in disc.free_symbols}))
+    return {"discriminant": val, "sign changes of v_d": m.reversals(r.coords["vd"])}, _v(val >= 0), \
+        ("k̄d < 2k̄N is the under-damped condition: the reference oscillates" if val < 0 else "")
+
+
 @claim("4.2/shorter-transient", 4, "Fig 4.2", "section 4.2", "get a shorter transient ... convergence ... is faster",
        "law (4.2): largest pose error over the window [20, 30] s, oscillator (Fig 4.2) against heating (Fig 4.1); "
        "time to goal of each", "holds if the oscillator's windowed error is smaller and it settles within its run")
@@ -679,6 +1031,33 @@ def _c_4_2m():
     vo, vh = m.window_max(o.t, o.v, 10, 30), m.window_max(h.t, h.v, 10, 30)
     return {"reversals oscillator": ro, "reversals heating": rh, "max |v| oscillator": vo, "max |v| heating": vh}, \
         _v(ro < rh and vo < vh), ""
+
+
+def settling_steps(res, near: float = 0.1) -> int:
+    """Reversals of v after the robot first comes within ``near`` [m] of the goal position (0 if it never does)."""
+    d = np.hypot(res.x - res.goal[0], res.y - res.goal[1])
+    t0 = m.first_arrival(res.t, d, near)
+    return 0 if t0 is None else m.reversals(m.window(res.t, res.v, t0, None)[1])
+
+
+@claim("4.2/higher-gains", 4, "Fig 4.2", "section 4.2", "we have to use higher gains to achieve convergence",
+       "law (4.2): the scheduled gain k1 = k3 = 2ζ√(b v_d²) of Fig 4.2 (peak over the run) and k̄2 = b, against the "
+       "constant k1, k3 and k̄2 of Fig 4.1",
+       "holds if the peak scheduled gain exceeds both constants and b exceeds k̄2 of Fig 4.1")
+def _c_4_2g():
+    o, h = _tv("4.2", "oscillator"), _tv("4.2", "heating")
+    k = 2 * o.params["zeta"] * np.sqrt(o.params["b"]) * np.abs(o.coords["vd"])
+    n = {"peak k1 = k3 (Fig 4.2)": float(np.max(k)), "k1, k3 (Fig 4.1)": f"{_fmt(h.params['k1'])}, {_fmt(h.params['k3'])}",
+         "k̄2 = b (Fig 4.2)": o.params["b"], "k̄2 (Fig 4.1)": h.params["k2bar"]}
+    return n, _v(np.max(k) > max(h.params["k1"], h.params["k3"]) and o.params["b"] > h.params["k2bar"]), ""
+
+
+@claim("4.2/settling-maneuvers", 4, "Fig 4.2", "section 4.2", "The vehicle still needs some settling maneuvers nearby the desired position",
+       "law (4.2), oscillator: reversals of v after the robot first comes within 0.1 m of the goal position",
+       "holds if there is at least one")
+def _c_4_2s():
+    n = settling_steps(_tv("4.2", "oscillator"))
+    return {"reversals within 0.1 m of the goal": n}, _v(n >= 1), ""
 
 
 @claim("4.3/equivalent", 4, "Fig 4.3", "section 4.3", "in this case the behavior is equivalent to the original one",
@@ -797,6 +1176,15 @@ def _c_4_7p():
         (FAILS if proof["bound"] > RESIDUAL_TOL else _v(t is not None and t <= 10)), _proof_note("4.17", proof)
 
 
+@claim("4.7/natural", 4, "Fig 4.7", "section 4.4", "it is not affected by high oscillations, the achieved movement is quite natural",
+       "law (4.17), oscillator (Fig 4.7): reversals of v and path length / straight-line distance",
+       "holds if no reversal and the path is at most 1.3 times the straight line (the criterion of 3.2/natural)")
+def _c_4_7n():
+    r = _tv("4.17", "oscillator")
+    rv, pr = m.reversals(r.v), m.path_ratio(r.x, r.y)
+    return {"reversals": rv, "path / straight line": pr}, _v(rv == 0 and pr <= 1.3), ""
+
+
 @claim("4.9/converge-heating", 4, "Fig 4.9", "section 4.4.1", "In both cases the convergence ... is guaranteed",
        "law (4.20), heating function, 60 s: time to goal and largest pose error over the last 10 s",
        "holds if it settles within the run; qualified if the last-10-s error is below 0.1")
@@ -872,6 +1260,21 @@ def _c_4_9n():
     return _per_ref(ok, n)
 
 
+@claim("4.20/u2-bounded", 4, "(4.20)", "section 4.4.1; appendix D.2", "Note that u2 is bounded and well defined",
+       "sympy limit of sin e3 / sin ê3 at e3 = 0 (pputils.verification.symbolic.limit_sin_ratio, ρ = ρ̄), the only "
+       "0/0 factor of u2; largest |ω| of the runs of Figs 4.9-4.10",
+       "holds if the limit is finite (ρ̄)")
+def _c_4_20u():
+    import sympy as sp
+    from ..verification.symbolic import limit_sin_ratio
+    lim = limit_sin_ratio()
+    n = {"limit": str(lim).replace("rho", "ρ̄")}
+    for ref in _REFS:
+        r = _tv("4.20", ref)
+        n[f"{ref}: peak |ω| [rad/s]"] = m.peak_abs(r.t, r.omega)
+    return n, _v(lim == sp.Symbol("rho", positive=True)), ""
+
+
 def _r423():
     ftv = _ftv()
     return {(ref, s): ftv.run_4_23(ref, s) for ref in _REFS for s in ("caption", "text")}
@@ -922,6 +1325,31 @@ def _c_4_12i():
         n[f"{ref}: first 2 s"], n[f"{ref}: last 10 s"] = first, late
         ok.append(late < min(0.05, 0.05 * first))
     return _per_ref(ok, n)
+
+
+@claim("4.12/amplitude-higher", 4, "Figs 4.12-4.13", "section 4.4.2", "even if the oscillating amplitude is slightly higher",
+       "largest |e3| after t = 2 s (the measure of 4.9/lower-amplitude), law (4.23) caption gains against (4.17) and (4.20), "
+       "each reference",
+       "per reference: higher than both and at most twice the larger (slightly); holds with both references, qualified with one")
+def _c_4_12a():
+    n, ok = {}, []
+    for ref in _REFS:
+        runs = {law: _tv(law, ref) for law in ("4.23", "4.17", "4.20")}
+        end = min(float(r.t[-1]) for r in runs.values())
+        amp = {law: m.window_max(r.t, r.e3, 2, end) for law, r in runs.items()}
+        n.update({f"{ref}: ({law}) [rad]": v for law, v in amp.items()})
+        prev = max(amp["4.17"], amp["4.20"])
+        ok.append(prev < amp["4.23"] <= 2 * prev)
+    return _per_ref(ok, n, "" if any(ok) else "the thesis does not say which amplitude; (4.23) keeps the bounded term "
+                    "e3 far smaller than (4.17) and (4.20) do")
+
+
+@claim("4.12/settling-steps", 4, "Figs 4.12-4.13", "section 4.4.2", "even if it still requires some settling steps",
+       "law (4.23), caption gains: reversals of v after the robot first comes within 0.1 m of the goal position, each reference",
+       "holds if at least one with both references; qualified with one")
+def _c_4_12st():
+    n = {f"{ref}: reversals within 0.1 m": settling_steps(_tv("4.23", ref)) for ref in _REFS}
+    return _per_ref([v >= 1 for v in n.values()], n)
 
 
 @claim("4.15/e3-much-faster", 4, "Fig 4.15", "section 4.4.3", "the convergence achieved by mean of time-varying bounds is much faster",
@@ -989,7 +1417,7 @@ def _c_4_15o():
        "law (4.23), oscillator, caption and text gains: smallest distance of e3 to ±(π/2)ρ(t)",
        "holds if positive for both")
 def _c_4_16():
-    r = _r423()
+    r = _bounded(_r423)
     a, b = r[("oscillator", "caption")], r[("oscillator", "text")]
     return {"margin caption [rad]": a.margins()["e3"]["margin"], "margin text [rad]": b.margins()["e3"]["margin"]}, \
         _v(_all_respected(a) and _all_respected(b)), ""
@@ -1002,7 +1430,7 @@ def _c_4_x():
     n, ok = {}, True
     for law in ("4.17", "4.20", "4.23"):
         for ref in _REFS:
-            r = _tv(law, ref)
+            r = _bounded(_tv, law, ref)
             n[f"{law} {ref}"] = r.margins()["e3"]["margin"]
             ok = ok and _all_respected(r)
     return n, _v(ok), ""
@@ -1021,24 +1449,6 @@ def _c_4_vdot():
     if worst < ROUND_OFF:  # which run holds the largest round-off is itself round-off
         name = f"none above {ROUND_OFF:.0e} (round-off)"
     return {"largest total increase": worst, "of run": name}, _v(worst < 1e-6), ""
-
-
-@claim("6/tv-slow", 4, "chapter 4 (conclusion)", "chapter 6", "Time-varying controllers ... exhibit a rather slow final convergence",
-       "time to goal of the ten chapter-4 figure runs",
-       "holds if none settles within 10 s")
-def _c_6_slow():
-    times = {f"{law} {ref}": ttg(_tv(law, ref)) for law in ("4.2", "4.13", "4.17", "4.20", "4.23") for ref in _REFS}
-    settled = [v for v in times.values() if v is not None]
-    return {"runs that settle": len(settled), "earliest [s]": min(settled) if settled else None}, \
-        _v(all(v > 10 for v in settled)), ""
-
-
-@claim("6/tv-oscillatory", 4, "chapter 4 (conclusion)", "chapter 6", "The oscillatory behavior of the vehicle is an intrinsic characteristic",
-       "reversals of v in the ten chapter-4 figure runs", "holds if every run reverses at least twice")
-def _c_6_osc():
-    n = {f"{law} {ref}": m.reversals(_tv(law, ref).v) for law in ("4.2", "4.13", "4.17", "4.20", "4.23") for ref in _REFS}
-    low = min(n.values())
-    return {"fewest reversals": low, "most reversals": max(n.values())}, _v(low >= 2), ""
 
 
 # ============================================================================= chapter 5
@@ -1151,3 +1561,56 @@ def _c_6_nat():
     rv, pr, t = m.reversals(res.v), m.path_ratio(res.x, res.y), ttg(res)
     return {"reversals": rv, "path / straight line": pr, "time to goal [s]": t}, \
         _v(rv == 0 and pr <= 1.3 and t is not None and t < 1.0), ""
+
+
+@claim("6/limits", 6, "(3.16)", "chapter 6", "the polar coordinates r and γ are guaranteed to respect the predefined limits",
+       "law (3.16): smallest distance of r and γ to their bounds on the run of Fig 3.10, and bound crossings from the "
+       "seeded starts of P3.3/global",
+       "holds if no bound is crossed")
+def _c_6_lim():
+    res = _bounded(_fp().run_3_10)
+    crossed = int(sum(v.sum() for v in _global_batch("3.16")["violated"].values()))
+    mg = res.margins()
+    return {"margin r [m]": mg["r"]["margin"], "margin γ [rad]": mg["gamma"]["margin"],
+            f"crossings from {GLOBAL_STARTS} starts": crossed}, _v(_all_respected(res) and crossed == 0), ""
+
+
+@claim("6/tv-slow", 6, "chapter 4 (conclusion)", "chapter 6", "Time-varying controllers ... exhibit a rather slow final convergence",
+       "time to goal of the ten chapter-4 figure runs",
+       "holds if none settles within 10 s")
+def _c_6_slow():
+    times = {f"{law} {ref}": ttg(_tv(law, ref)) for law in ("4.2", "4.13", "4.17", "4.20", "4.23") for ref in _REFS}
+    settled = [v for v in times.values() if v is not None]
+    return {"runs that settle": len(settled), "earliest [s]": min(settled) if settled else None}, \
+        _v(all(v > 10 for v in settled)), ""
+
+
+#: the gains of (4.17) scaled together for 6/gains-critical
+GAIN_SCALES = (0.5, 2.0)
+
+
+@claim("6/gains-critical", 6, "chapter 4 (conclusion)", "chapter 6", "The dependence of the convergence rate on the available gains is critical",
+       "law (4.17), each reference: IAE over 30 s at the figure's gains and with k1, k2, k3 all halved and all doubled",
+       "per reference: a factor 2 in the gains changes the IAE by more than a factor 2 (more than in proportion); "
+       "holds with both references, qualified with one")
+def _c_6_gains():
+    ftv = _ftv()
+    n, ok = {}, []
+    for ref in _REFS:
+        base = _tv("4.17", ref)
+        j0 = iae(base, 30)
+        ratios = []
+        for s in GAIN_SCALES:
+            j = iae(ftv.run("4.17", ref, **{k: s * base.params[k] for k in ("k1", "k2", "k3")}), 30)
+            n[f"{ref}: IAE gains x{s:g} / figure"] = j / j0
+            ratios.append(max(j / j0, j0 / j))
+        ok.append(max(ratios) > 2)
+    return _per_ref(ok, n)
+
+
+@claim("6/tv-oscillatory", 6, "chapter 4 (conclusion)", "chapter 6", "The oscillatory behavior of the vehicle is an intrinsic characteristic",
+       "reversals of v in the ten chapter-4 figure runs", "holds if every run reverses at least twice")
+def _c_6_osc():
+    n = {f"{law} {ref}": m.reversals(_tv(law, ref).v) for law in ("4.2", "4.13", "4.17", "4.20", "4.23") for ref in _REFS}
+    low = min(n.values())
+    return {"fewest reversals": low, "most reversals": max(n.values())}, _v(low >= 2), ""
