@@ -2,7 +2,8 @@
 
 Each :class:`Claim` holds the thesis' words (a short quote and where it stands), the
 measurement that decides it (a function of :mod:`pputils.figures.measures` applied to the
-runs of :mod:`pputils.figures`, with its settings) and the criterion that turns the measured
+runs of :mod:`pputils.figures`, with its settings; for an analytic statement of the appendices,
+a sympy check of :mod:`pputils.verification.symbolic`) and the criterion that turns the measured
 numbers into a verdict: ``holds``, ``fails`` or ``qualified`` (holds with a qualification,
 stated in the note). :func:`evaluate` runs a claim; :func:`evaluate_all` runs them all.
 
@@ -36,7 +37,8 @@ class Claim:
     Attributes
     ----------
     id : str
-        Stable identifier, ``"<figure or law>/<topic>"`` (``"3.3/faster"``).
+        Stable identifier, ``"<figure, equation or proposition>/<topic>"`` (``"3.3/faster"``, ``"C.13/Vdot"``,
+        ``"P3.1/global"``).
     chapter : int
         Thesis chapter.
     subject : str
