@@ -8,8 +8,9 @@ numbers into a verdict: ``holds``, ``fails`` or ``qualified`` (holds with a qual
 stated in the note). :func:`evaluate` runs a claim; :func:`evaluate_all` runs them all.
 
 The runs come from the cached run functions of the figure modules, so in a chapter notebook
-the claims cost nothing beyond the figures already drawn. The whole ledger takes about 20 s on
-one core, most of it the gain search of Fig 4.15 (:mod:`pputils.figures.tuning`).
+the claims cost nothing beyond the figures already drawn. The whole ledger takes about 45 s of
+CPU time (measured on 105 claims), half of it the gain search of Fig 4.15
+(:mod:`pputils.figures.tuning`) and 7 s the first sympy check (importing the symbolic module).
 """
 from __future__ import annotations
 
