@@ -306,12 +306,14 @@ def _global(law: str) -> tuple[dict, str, str]:
     n = b["time_to_goal"].size
     settled = int(np.isfinite(b["time_to_goal"]).sum())
     crossed = int(sum(v.sum() for v in b["violated"].values()))
+    stuck = int(np.sum(~np.isfinite(b["time_to_goal"]) & (b["status"] == "singular")))
     ok = crossed == 0 and settled == n
     part = crossed == 0 and settled >= 0.9 * n
     return {"starts": n, "settle within the run": settled, "cross a bound": crossed,
             "largest final pose error": float(np.max(b["final_error"]))}, \
         (HOLDS if ok else QUALIFIED if part else FAILS), \
-        ("" if ok else f"{n - settled} of {n} starts end above the goal tolerance at the end of their run"
+        ("" if ok else f"{n - settled} of {n} starts end above the goal tolerance"
+         + (f" ({stuck} stop at r = 0, where the polar law is singular, with the heading still off)" if stuck else "")
          + (f"; {crossed} cross a bound" if crossed else ""))
 
 
