@@ -151,12 +151,14 @@ def robust_ylim(ax, lines=None, *, unit: str | None = None):
     The y range is that of the samples between the quantiles :data:`ROBUST_Q` of every
     curve (padded by 15 %). When the full range is more than :data:`SPIKE_RATIO` times
     wider, the axis is clipped to the robust range and each clipped peak gets a marker on
-    the axis edge with its value ("peak 35.2"; the notes of one edge stacked, never on each
-    other); otherwise the full range is kept. Returns the list of clipped ``(line, t, value)``.
+    the axis edge and its value in a row of notes above the panel ("$v$ peak 35.2",
+    :func:`_clip_marks`); otherwise the full range is kept. Returns the list of clipped
+    ``(line, t, value)``.
     """
     for old in getattr(ax, "_pp_clip_artists", []):
         old.remove()
     ax._pp_clip_artists = []
+    _title_pad(ax, 0.0)
     lines = [ln for ln in (lines if lines is not None else ax.get_lines()) if ln.get_gid() not in ("pp-guide", "pp-clip",
              "pp-stop", "pp-stopline") and len(np.atleast_1d(ln.get_ydata())) > 2]
     if not lines:
@@ -177,21 +179,78 @@ def robust_ylim(ax, lines=None, *, unit: str | None = None):
     clipped = []
     for ln, y in zip(lines, ys):
         x = np.asarray(ln.get_xdata(), float)
-        for edge, pick, va, mk in ((top, np.nanargmax, "top", "^"), (bottom, np.nanargmin, "bottom", "v")):
+        for edge, pick, top_edge in ((top, np.nanargmax, True), (bottom, np.nanargmin, False)):
             i = int(pick(y))
-            if (y[i] > top) if va == "top" else (y[i] < bottom):
-                mark, = ax.plot([x[i]], [edge], marker=mk, ms=7, color=ln.get_color(), clip_on=False, ls="none",
-                                zorder=6, gid="pp-clip")
-                ax._pp_clip_artists.append(mark)
-                k = sum((c[2] > top) == (va == "top") for c in clipped)   # notes on this edge so far: stacked
-                note = ax.annotate(f"{'peak' if va == 'top' else 'min'} {y[i]:.3g}" + (f" {unit}" if unit else ""),
-                            (x[i], edge), xytext=(6, -3 - 13 * k if va == "top" else 3 + 13 * k), textcoords="offset points",
-                            ha="left", va=va, fontsize=SMALL_PT, color=ln.get_color(),
-                            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85), zorder=7)
-                ax._pp_clip_artists.append(note)
+            if (y[i] > top) if top_edge else (y[i] < bottom):
                 clipped.append((ln, float(x[i]), float(y[i])))
     ax.pputils_clipped = clipped
+    _clip_marks(ax, [c for c in clipped if not _is_bound_line(c[0])], top, unit)
     return clipped
+
+
+def _is_bound_line(ln) -> bool:
+    return ":" in str(getattr(ln, "pputils_name", ""))   # "e3:hi": a bound drawn by plot_coords
+
+
+_STYLE_NAMES = {"-": "solid", "--": "dashed", ":": "dotted", "-.": "dash-dot"}
+
+
+def _clip_marks(ax, clipped, top: float, unit: str | None) -> None:
+    """A marker on the axis edge where each clipped curve leaves the panel, and its value in a row of
+    notes above the panel (off the data; wrapped to the panel's width, the title moved above them).
+
+    Markers of one edge closer than a marker's width are set side by side (none hides another);
+    the notes of one curve label are merged ("$e_3$ min -0.52 (solid), -0.97 (dashed)"), and a
+    bound's own clipped start (its value is a setting) gets no mark.
+    """
+    from matplotlib.transforms import offset_copy
+
+    if not clipped:
+        return
+    x0, x1 = ax.get_xlim()
+    near = 0.03 * abs(x1 - x0)
+    placed: list = []
+    for ln, x, y in clipped:
+        up = y > top
+        k = sum(1 for (u, px) in placed if u == up and abs(px - x) < near)
+        placed.append((up, x))
+        trans = offset_copy(ax.transData, fig=ax.figure, x=8.0 * k, units="points")
+        mark, = ax.plot([x], [ax.get_ylim()[1 if up else 0]], marker="^" if up else "v", ms=7, color=ln.get_color(),
+                        clip_on=False, ls="none", zorder=6, gid="pp-clip", transform=trans)
+        ax._pp_clip_artists.append(mark)
+    styles = {ln.get_linestyle() for ln, _, _ in clipped}
+    groups: dict = {}
+    for ln, _, y in clipped:
+        label = ln.get_label() if not ln.get_label().startswith("_") else ""
+        key = (label, y > top, ln.get_color())
+        groups.setdefault(key, {}).setdefault(f"{y:.3g}", _STYLE_NAMES.get(ln.get_linestyle(), "other"))
+    renderer = ax.figure.canvas.get_renderer()
+    scale = 72.0 / ax.figure.dpi
+    width = 0.9 * ax.get_window_extent(renderer).width * scale   # the panel's width, points (layout shrinks it a little)
+    x = row = 0.0
+    height = 0.0
+    for (label, up, color), values in groups.items():   # values: text -> line style
+        shown = [v + (f" ({st})" if len(styles) > 1 and len(values) > 1 else "") for v, st in values.items()]
+        text = f"{label} {'peak' if up else 'min'} " + ", ".join(shown) + (f" {unit}" if unit else "")
+        note = ax.annotate(text.strip(), (0.0, 1.0), xycoords="axes fraction", xytext=(x, 5.0), textcoords="offset points",
+                           ha="left", va="bottom", fontsize=SMALL_PT, color=color, annotation_clip=False, zorder=7,
+                           gid="pp-clipnote")
+        ext = note.get_window_extent(renderer)
+        w, height = ext.width * scale, ext.height * scale
+        if x > 0 and x + w > width:   # wrap: a new row above
+            x, row = 0.0, row + 1
+        note.set_position((x, 5.0 + row * (height + 1.0)))
+        x += w + 8.0
+        ax._pp_clip_artists.append(note)
+    _title_pad(ax, (row + 1) * (height + 1.0) + 2.0)
+
+
+def _title_pad(ax, extra: float) -> None:
+    """The titles of ``ax`` ``extra`` points higher than matplotlib puts them (above the notes of
+    :func:`_clip_marks`)."""
+    if extra or getattr(ax, "_pp_title_raised", False):
+        ax._set_title_offset_trans(float(plt.rcParams["axes.titlepad"]) + extra)
+        ax._pp_title_raised = bool(extra)
 
 
 # --------------------------------------------------------------------------- where a run stopped
@@ -628,15 +687,21 @@ def legend_overlap(ax, legend=None, pad: float = 1.0) -> int:
     """How many data points or segment crossings of ``ax`` lie under its legend (display coords).
 
     0 means the legend covers no curve, marker or shaded bound. Needs a drawn figure
-    (``fig.draw_without_rendering()``). Segments are tested, not just vertices.
+    (``fig.draw_without_rendering()``). Segments are tested, not just vertices (:func:`covered`).
     """
-    from matplotlib.path import Path
-    from matplotlib.transforms import Bbox
-
     legend = legend or ax.get_legend()
     if legend is None or not legend.get_visible():
         return 0
-    box = legend.get_window_extent()
+    return covered(ax, legend.get_window_extent(), pad)
+
+
+def covered(ax, box, pad: float = 1.0) -> int:
+    """How many data points or segment crossings of ``ax`` lie under the display box ``box``
+    (the part of it inside the axes, shrunk by ``pad`` px): 0 means it covers no curve, marker
+    or shaded bound of ``ax``. Needs a drawn figure."""
+    from matplotlib.path import Path
+    from matplotlib.transforms import Bbox
+
     axbox = ax.get_window_extent()
     x0, y0 = max(box.x0, axbox.x0) + pad, max(box.y0, axbox.y0) + pad
     x1, y1 = min(box.x1, axbox.x1) - pad, min(box.y1, axbox.y1) - pad
@@ -800,7 +865,8 @@ def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
 
     * every data axes (not a diagram, not an inset) has a y label with a unit in brackets,
       or is declared dimensionless (:func:`unitless`);
-    * no legend covers data (:func:`legend_overlap`);
+    * no legend covers data (:func:`legend_overlap`), nor does a text inside a data axes
+      (:func:`covered`), and no clipped-peak marker hides another (:func:`robust_ylim`);
     * no text is smaller than ``min_px`` CSS px at the width the site shows the figure
       (:func:`display_scale`);
     * no two texts overlap (:func:`overlapping_texts`).
@@ -821,6 +887,14 @@ def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
         overlap = legend_overlap(ax)
         if overlap:
             problems.append(f"{name}: legend covers data ({overlap} hits)")
+        for text in ax.texts:
+            hits = covered(ax, text.get_window_extent()) if text.get_visible() and text.get_text().strip() else 0
+            if hits:
+                problems.append(f"{name}: text {text.get_text()[:30]!r} covers data ({hits} hits)")
+        marks = [ln.get_transform().transform((ln.get_xdata()[0], ln.get_ydata()[0])) for ln in ax.get_lines()
+                 if ln.get_gid() == "pp-clip"]   # display positions, with their side-by-side offsets
+        if any(np.hypot(*(a - b)) < 0.8 * 7 * fig.dpi / 72 for i, a in enumerate(marks) for b in marks[i + 1:]):
+            problems.append(f"{name}: a clipped-peak marker hides another")
     problems += [f"text {a!r} overlaps text {b!r}" for a, b in overlapping_texts(fig)]
     scale = display_scale(fig)
     seen = set()
