@@ -100,6 +100,31 @@ def test_check_catches_overlapping_text_and_stacked_peak_notes_do_not_overlap():
     assert plotting.overlapping_texts(fig) == []
 
 
+def test_check_catches_a_note_on_a_curve_and_clipped_peaks_are_marked_beside_each_other_off_the_data():
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
+    ax = axes[0, 0]
+    t = np.linspace(0, 10, 1001)
+    ax.plot(t, np.sin(t))
+    ax.set_ylabel("y [m]")
+    ax.annotate("peak 0.78", (np.pi / 2, 0.95), ha="center")
+    assert any("'peak 0.78' covers data" in p for p in plotting.readability_problems(fig))
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
+    ax = axes[0, 0]
+    for k, peak in enumerate((1.34, 11.7)):   # Fig 3.8(b): two inputs with a spike at t = 0, one on the other
+        w = 0.3 * np.exp(-t) * (1 + k)
+        w[0] = peak
+        ax.plot(t, w, label=f"c{k}")
+    ax.set_ylabel("u [1/s]")
+    ax.set_title("(b) inputs", loc="left")
+    assert len(plotting.robust_ylim(ax)) == 2
+    assert plotting.readability_problems(fig) == []
+    notes = [t.get_text() for t in ax.texts]
+    assert notes == ["c0 peak 1.34", "c1 peak 11.7"]
+    marks = [ln for ln in ax.get_lines() if ln.get_gid() == "pp-clip"]
+    marks[1].set_transform(ax.transData)   # put the second marker back on the first: caught
+    assert any("marker hides another" in p for p in plotting.readability_problems(fig))
+
+
 def test_place_legends_moves_a_legend_off_the_data():
     fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
     ax = axes[0, 0]

@@ -441,7 +441,7 @@ def zoom_inset(ax, size: float = 0.4, target=None):
     """A view of a path panel ``ax`` around the goal, drawn from every run on it (``ax.pputils_runs``).
 
     In ``target`` (an axes of its own, e.g. panel (f)) when given; otherwise in an inset in
-    the corner of ``ax`` with the fewest path points. The zoomed square is outlined on ``ax``.
+    the corner of ``ax`` that holds no start of a path, then not the goal, then the fewest path points. The zoomed square is outlined on ``ax``.
     """
     runs = ax.pputils_runs
     res0 = runs[0][0]
@@ -453,13 +453,16 @@ def zoom_inset(ax, size: float = 0.4, target=None):
         fx = np.concatenate([(r.x - x0) / (x1 - x0) for r, _, _ in runs])
         fy = np.concatenate([(r.y - y0) / (y1 - y0) for r, _, _ in runs])
         gfx, gfy = (gx - x0) / (x1 - x0), (gy - y0) / (y1 - y0)
+        starts = [((r.x[0] - x0) / (x1 - x0), (r.y[0] - y0) / (y1 - y0)) for r, _, _ in runs]
         best = None
         for cx, cy in ((1 - size, 1 - size), (0.0, 1 - size), (1 - size, 0.0), (0.0, 0.0)):
             m = 0.03
+            def within(px, py):
+                return cx - m < px < cx + size + m and cy - m < py < cy + size + m
             inside = int(((fx > cx - m) & (fx < cx + size + m) & (fy > cy - m) & (fy < cy + size + m)).sum())
-            goal_in = cx - m < gfx < cx + size + m and cy - m < gfy < cy + size + m
-            if best is None or (goal_in, inside) < best[0]:
-                best = ((goal_in, inside), (cx, cy))
+            key = (any(within(*st) for st in starts), within(gfx, gfy), inside)   # never on a start
+            if best is None or key < best[0]:
+                best = (key, (cx, cy))
         cx, cy = best[1]
         target = ax.inset_axes([cx + 0.015, cy + 0.015, size - 0.03, size - 0.03])
         target.set_xticks([])
@@ -866,7 +869,8 @@ def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
     * every data axes (not a diagram, not an inset) has a y label with a unit in brackets,
       or is declared dimensionless (:func:`unitless`);
     * no legend covers data (:func:`legend_overlap`), nor does a text inside a data axes
-      (:func:`covered`), and no clipped-peak marker hides another (:func:`robust_ylim`);
+      (:func:`covered`), no clipped-peak marker hides another (:func:`robust_ylim`) and no
+      inset hides the start of a path (:func:`zoom_inset`);
     * no text is smaller than ``min_px`` CSS px at the width the site shows the figure
       (:func:`display_scale`);
     * no two texts overlap (:func:`overlapping_texts`).
@@ -895,6 +899,10 @@ def readability_problems(fig, min_px: float = MIN_FONT_PX) -> list[str]:
                  if ln.get_gid() == "pp-clip"]   # display positions, with their side-by-side offsets
         if any(np.hypot(*(a - b)) < 0.8 * 7 * fig.dpi / 72 for i, a in enumerate(marks) for b in marks[i + 1:]):
             problems.append(f"{name}: a clipped-peak marker hides another")
+        inset = getattr(ax, "pputils_inset", None)
+        if inset is not None and any(inset.get_window_extent().contains(*ax.transData.transform(xy))
+                                     for ln in ax.get_lines() if ln.get_label() == "start" for xy in ln.get_xydata()):
+            problems.append(f"{name}: the inset hides the start of a path")
     problems += [f"text {a!r} overlaps text {b!r}" for a, b in overlapping_texts(fig)]
     scale = display_scale(fig)
     seen = set()
