@@ -9,6 +9,9 @@ See :func:`pputils.figures.plotting.readability_problems`.
 from __future__ import annotations
 
 import functools
+import json
+import re
+from pathlib import Path
 
 import matplotlib
 
@@ -38,6 +41,24 @@ PANELS = {"2.1": 1, "2.2": 1, "2.3": 3, "3.1": 1, "3.2": 3, "3.3": 4, "3.4": 1, 
 UNSOURCED = {"5.1", "5.2"}
 
 
+@functools.cache
+def caption_letters() -> dict:
+    """Thesis figure number -> the panel letters its caption in the book names, in order ("abc")."""
+    out = {}
+    for path in sorted((Path(__file__).resolve().parents[1] / "book").glob("*.ipynb")):
+        for cell in json.loads(path.read_text())["cells"]:
+            fig = cell.get("metadata", {}).get("mystnb", {}).get("figure", {})
+            m = re.fullmatch(r"fig-(\d+)-(\d+)", fig.get("name", ""))
+            if m:
+                out[f"{m.group(1)}.{m.group(2)}"] = "".join(re.findall(r"\(([a-h])\)", fig.get("caption", "")))
+    return out
+
+
+def panel_letters(fig) -> str:
+    return "".join(m.group(1) for ax in fig.axes for t in (ax.get_title(loc="left"), ax.get_title())
+                   for m in [re.match(r"\(([a-z])\)", t)] if m)
+
+
 def test_every_chapter_2_3_figure_is_registered():
     assert set(PANELS) <= set(NUMBERS)
 
@@ -46,9 +67,12 @@ def test_every_chapter_2_3_figure_is_registered():
 def test_figure_is_readable_and_draws_the_bounds_of_its_bounded_coordinates(number):
     """Readable (see the module docstring); where the law of a run bounds a coordinate, every
     time panel of that coordinate draws the bound; a provenance line under the figure; the
-    panels of chapters 2-3 counted and lettered in order (one build of the figure for all)."""
+    panels of chapters 2-3 counted and lettered in order, the panel letters a caption names those
+    of the figure (one build of the figure for all)."""
     fig = figures.get(number)()
     assert plotting.readability_problems(fig) == []
+    if caption_letters().get(number):   # a caption that names panels names those of the figure
+        assert caption_letters()[number] == panel_letters(fig), f"Fig {number}: caption panels differ from the figure's"
     _assert_bounds_drawn(number, fig)
     if number not in UNSOURCED:
         assert fig.pputils_provenance.startswith("pputils ")
