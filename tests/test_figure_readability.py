@@ -2,7 +2,8 @@
 
 For each figure of :data:`pputils.figures.FIGURES` and :data:`pputils.figures.EXTRAS`, built
 with its defaults: every data panel has a y label with a unit (or is declared dimensionless),
-no legend covers a curve, marker or bound, and no text is smaller than
+no legend or value note covers a curve, marker or bound, no two texts overlap, no clipped-peak
+marker hides another, no inset hides the start of a path, and no text is smaller than
 ``plotting.MIN_FONT_PX`` CSS px at the site's display width (``plotting.DISPLAY_PX``).
 See :func:`pputils.figures.plotting.readability_problems`.
 """
