@@ -2,13 +2,17 @@
 
 For each figure of :data:`pputils.figures.FIGURES` and :data:`pputils.figures.EXTRAS`, built
 with its defaults: every data panel has a y label with a unit (or is declared dimensionless),
-no legend covers a curve, marker or bound, and no text is smaller than
+no legend or value note covers a curve, marker or bound, no two texts overlap, no clipped-peak
+marker hides another, no inset hides the start of a path, and no text is smaller than
 ``plotting.MIN_FONT_PX`` CSS px at the site's display width (``plotting.DISPLAY_PX``).
 See :func:`pputils.figures.plotting.readability_problems`.
 """
 from __future__ import annotations
 
 import functools
+import json
+import re
+from pathlib import Path
 
 import matplotlib
 
@@ -38,6 +42,24 @@ PANELS = {"2.1": 1, "2.2": 1, "2.3": 3, "3.1": 1, "3.2": 3, "3.3": 4, "3.4": 1, 
 UNSOURCED = {"5.1", "5.2"}
 
 
+@functools.cache
+def caption_letters() -> dict:
+    """Thesis figure number -> the panel letters its caption in the book names, in order ("abc")."""
+    out = {}
+    for path in sorted((Path(__file__).resolve().parents[1] / "book").glob("*.ipynb")):
+        for cell in json.loads(path.read_text())["cells"]:
+            fig = cell.get("metadata", {}).get("mystnb", {}).get("figure", {})
+            m = re.fullmatch(r"fig-(\d+)-(\d+)", fig.get("name", ""))
+            if m:
+                out[f"{m.group(1)}.{m.group(2)}"] = "".join(re.findall(r"\(([a-h])\)", fig.get("caption", "")))
+    return out
+
+
+def panel_letters(fig) -> str:
+    return "".join(m.group(1) for ax in fig.axes for t in (ax.get_title(loc="left"), ax.get_title())
+                   for m in [re.match(r"\(([a-z])\)", t)] if m)
+
+
 def test_every_chapter_2_3_figure_is_registered():
     assert set(PANELS) <= set(NUMBERS)
 
@@ -46,9 +68,12 @@ def test_every_chapter_2_3_figure_is_registered():
 def test_figure_is_readable_and_draws_the_bounds_of_its_bounded_coordinates(number):
     """Readable (see the module docstring); where the law of a run bounds a coordinate, every
     time panel of that coordinate draws the bound; a provenance line under the figure; the
-    panels of chapters 2-3 counted and lettered in order (one build of the figure for all)."""
+    panels of chapters 2-3 counted and lettered in order, the panel letters a caption names those
+    of the figure (one build of the figure for all)."""
     fig = figures.get(number)()
     assert plotting.readability_problems(fig) == []
+    if caption_letters().get(number):   # a caption that names panels names those of the figure
+        assert caption_letters()[number] == panel_letters(fig), f"Fig {number}: caption panels differ from the figure's"
     _assert_bounds_drawn(number, fig)
     if number not in UNSOURCED:
         assert fig.pputils_provenance.startswith("pputils ")
@@ -98,6 +123,31 @@ def test_check_catches_overlapping_text_and_stacked_peak_notes_do_not_overlap():
     ax.set_ylabel("w [rad/s]")
     assert len(plotting.robust_ylim(ax)) == 3
     assert plotting.overlapping_texts(fig) == []
+
+
+def test_check_catches_a_note_on_a_curve_and_clipped_peaks_are_marked_beside_each_other_off_the_data():
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
+    ax = axes[0, 0]
+    t = np.linspace(0, 10, 1001)
+    ax.plot(t, np.sin(t))
+    ax.set_ylabel("y [m]")
+    ax.annotate("peak 0.78", (np.pi / 2, 0.95), ha="center")
+    assert any("'peak 0.78' covers data" in p for p in plotting.readability_problems(fig))
+    fig, axes = plotting.new_figure(1, 1, width=6.0, squeeze=False)
+    ax = axes[0, 0]
+    for k, peak in enumerate((1.34, 11.7)):   # Fig 3.8(b): two inputs with a spike at t = 0, one on the other
+        w = 0.3 * np.exp(-t) * (1 + k)
+        w[0] = peak
+        ax.plot(t, w, label=f"c{k}")
+    ax.set_ylabel("u [1/s]")
+    ax.set_title("(b) inputs", loc="left")
+    assert len(plotting.robust_ylim(ax)) == 2
+    assert plotting.readability_problems(fig) == []
+    notes = [t.get_text() for t in ax.texts]
+    assert notes == ["c0 peak 1.34", "c1 peak 11.7"]
+    marks = [ln for ln in ax.get_lines() if ln.get_gid() == "pp-clip"]
+    marks[1].set_transform(ax.transData)   # put the second marker back on the first: caught
+    assert any("marker hides another" in p for p in plotting.readability_problems(fig))
 
 
 def test_place_legends_moves_a_legend_off_the_data():
