@@ -36,3 +36,4 @@ parts:
   - file: book/own_law
   - file: book/api
   - file: book/bibliography
+  - file: book/cite

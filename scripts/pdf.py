@@ -41,6 +41,7 @@ from pathlib import Path
 import yaml
 
 import pputils
+from pputils.interactive.explorer import link_pdf
 
 ROOT = Path(__file__).resolve().parents[1]
 FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -189,6 +190,17 @@ OVERFLOW_JS = r"""(width) => {
 }"""
 
 
+# Makes every image of the article load at once and waits for them; returns how many are shown
+# and which of them (their alt text, or src) did not load (naturalWidth 0).
+IMAGES_JS = r"""async () => {
+  const imgs = [...document.querySelectorAll("article.bd-article img")].filter(i => i.getClientRects().length);
+  imgs.forEach(i => { i.loading = "eager"; });
+  await Promise.all(imgs.map(i => i.decode().catch(() => null)));
+  const broken = imgs.filter(i => !i.naturalWidth).map(i => i.alt || i.getAttribute("src") || "(no src)");
+  return {shown: imgs.length, broken};
+}"""
+
+
 def destinations(pdf: Path) -> dict[str, int]:
     """Named destinations of ``pdf`` (chromium names them after the link targets' ids) -> page."""
     out = subprocess.run(["pdfinfo", "-dests", str(pdf)], capture_output=True, text=True, check=True).stdout
@@ -272,6 +284,11 @@ def build_pdf(site: Path, out: Path, toc: Path, config: Path) -> dict:
         if prep["missing"]:
             sys.exit(f"pdf: pages of _toc.yml missing from the single page: {prep['missing']}")
         page.emulate_media(media="print")
+        # every printed image loads now (the site's lazy loading would leave those far below
+        # unloaded): one that did not load would print as its alt text
+        images = page.evaluate(IMAGES_JS)
+        if images["broken"]:
+            sys.exit(f"pdf: {len(images['broken'])} of {images['shown']} images did not load, e.g. {images['broken'][:3]}")
         # chromium shrinks every page when anything is wider than the paper: find such elements
         page.set_viewport_size({"width": CONTENT_PX, "height": 1400})
         fitted = page.evaluate(FIT_JS, CONTENT_PX)
@@ -314,7 +331,7 @@ def build_pdf(site: Path, out: Path, toc: Path, config: Path) -> dict:
         print(f"pdf: page errors while printing (not fatal): {errors[:3]}", file=sys.stderr)
     times["total_s"] = time.perf_counter() - t0
     (out.parent / "code.txt").write_text(code)    # for the raw-TeX check of tests/pdf_checks.py
-    return {"pages": n, "fitted": fitted, "overflow": overflow, "toc": [dict(e, page=where[e["id"]]) for e in prep["toc"]], "times": times}
+    return {"pages": n, "images": images["shown"], "fitted": fitted, "overflow": overflow, "toc": [dict(e, page=where[e["id"]]) for e in prep["toc"]], "times": times}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -330,6 +347,7 @@ def main(argv: list[str] | None = None) -> int:
     (a.out.parent / "toc.json").write_text(json.dumps(info, indent=1))
     if a.copy_to and a.copy_to.parent.is_dir():
         shutil.copyfile(a.out, a.copy_to)
+        link_pdf(a.copy_to.parent)   # the front page's link, dead until now
     t = info["times"]
     print(f"pdf: {a.out.relative_to(ROOT) if a.out.is_relative_to(ROOT) else a.out}: {info['pages']} pages, "
           f"{a.out.stat().st_size / 1e6:.1f} MB, {info['fitted']} wide tables/formulas scaled to fit; load {t['load_s']:.0f} s, prints {t['print1_s']:.0f} + "

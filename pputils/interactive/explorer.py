@@ -508,6 +508,63 @@ def _light_icons(app, exception) -> None:
                     fh.write(new)
 
 
+#: the front page's link to the book's PDF (``make pdf`` copies it to the site root); without the
+#: file the link loses its ``href`` (an ``<a>`` without one is not a link): :func:`link_pdf`
+PDF_NAME = "pp-unicycle.pdf"
+_PDF_ON = f'<a href="../{PDF_NAME}" download="{PDF_NAME}">'
+_PDF_OFF = '<a class="pp-pdf-missing">'
+
+
+def link_pdf(site, page: str = "book/index.html") -> bool:
+    """Make ``page``'s PDF link live when ``site/pp-unicycle.pdf`` exists, dead otherwise; returns which."""
+    path, live = os.path.join(str(site), page), os.path.isfile(os.path.join(str(site), PDF_NAME))
+    if os.path.isfile(path):
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+        new = text.replace(*((_PDF_OFF, _PDF_ON) if live else (_PDF_ON, _PDF_OFF)))
+        if new != text:
+            with open(path, "w", encoding="utf-8") as fh:
+                fh.write(new)
+    return live
+
+
+_FOLDER = re.compile(r'<div class="pp-explorer" [^>]*?data-folder="([^"]+)"')
+
+
+def _frames_of_html_build(app, exception) -> None:
+    """The single-page build (``make pdf``) takes the frames the html build wrote.
+
+    After ``make book`` it reuses the executed notebooks (Sphinx's saved doctrees), so no kernel
+    writes frames into its own ``_explorer/``: every explorer of its pages missing there is copied
+    from ``_build/html/_explorer``. An explorer found in neither stops the build.
+    """
+    import shutil
+
+    if exception is not None or app.builder.name != "singlehtml":
+        return
+    own, html_frames = frames_dir(app.outdir), frames_dir(os.path.join(os.path.dirname(str(app.outdir)), "html"))
+    missing = []
+    for folder, _, files in os.walk(str(app.outdir)):
+        for name in files:
+            if name.endswith(".html"):
+                with open(os.path.join(folder, name), encoding="utf-8") as fh:
+                    for uid in _FOLDER.findall(fh.read()):
+                        if os.path.isdir(os.path.join(own, uid)) and os.listdir(os.path.join(own, uid)):
+                            continue
+                        if not os.path.isdir(os.path.join(html_frames, uid)):
+                            missing.append(uid)
+                            continue
+                        shutil.copytree(os.path.join(html_frames, uid), os.path.join(own, uid), dirs_exist_ok=True)
+    if missing:
+        raise RuntimeError(f"{len(missing)} explorers have frames neither in {own} nor in {html_frames} "
+                           f"(e.g. {missing[:3]}): build the html book (make book) or rebuild with --all")
+
+
+def _link_pdf(app, exception) -> None:
+    if exception is None and app.builder.name == "html":
+        link_pdf(app.outdir, app.config.root_doc + ".html")
+
+
 def setup(app) -> dict:
     """Sphinx extension hook: notebooks executed by this build render static explorers.
 
@@ -516,8 +573,9 @@ def setup(app) -> dict:
     fills each explorer's path to them; makes the pages' images load lazily; drops widget
     state saved in the notebooks and the CDN stylesheet of ``to_jshtml`` animations from the pages;
     lets the single-page builder use the html builder's node visitors
-    (:func:`_singlehtml_uses_html_handlers`); serves the theme's icons from CSS
-    (:func:`_light_icons`).
+    (:func:`_singlehtml_uses_html_handlers`) and the html build's frames
+    (:func:`_frames_of_html_build`); serves the theme's icons from CSS (:func:`_light_icons`);
+    links the front page to the PDF only when it exists (:func:`link_pdf`).
     """
     import shutil
 
@@ -534,4 +592,6 @@ def setup(app) -> dict:
     app.connect("html-page-context", _lazy_images)
     app.connect("builder-inited", _singlehtml_uses_html_handlers)
     app.connect("build-finished", _light_icons)
+    app.connect("build-finished", _frames_of_html_build)
+    app.connect("build-finished", _link_pdf)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
