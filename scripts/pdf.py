@@ -197,8 +197,18 @@ IMAGES_JS = r"""async () => {
   imgs.forEach(i => { i.loading = "eager"; });
   await Promise.all(imgs.map(i => i.decode().catch(() => null)));
   const broken = imgs.filter(i => !i.naturalWidth).map(i => i.alt || i.getAttribute("src") || "(no src)");
-  return {shown: imgs.length, broken};
+  const raster = imgs.filter(i => !/^data:image\/svg|\.svg(\?|$)/.test(i.currentSrc));
+  return {shown: imgs.length, raster: raster.length, broken,
+          explorers: imgs.filter(i => i.matches(".pp-explorer-frame") && i.naturalWidth).length};
 }"""
+
+# Boxes that print with nothing in them (code or output blocks without text, image or formula).
+EMPTY_JS = r"""() => [...document.querySelectorAll(
+    "article.bd-article div.cell_output, article.bd-article div.output, article.bd-article pre, article.bd-article div.highlight")]
+  .filter(e => e.getClientRects().length && e.getBoundingClientRect().height > 8 && !e.textContent.trim()
+               && !e.querySelector("img, svg, canvas, mjx-container, iframe"))
+  .map(e => `${e.tagName.toLowerCase()}.${[...e.classList].join(".")} in #${(e.closest("section[id]") || {}).id}: `
+            + `${Math.round(e.getBoundingClientRect().height)} px`)"""
 
 
 def destinations(pdf: Path) -> dict[str, int]:
@@ -289,6 +299,7 @@ def build_pdf(site: Path, out: Path, toc: Path, config: Path) -> dict:
         images = page.evaluate(IMAGES_JS)
         if images["broken"]:
             sys.exit(f"pdf: {len(images['broken'])} of {images['shown']} images did not load, e.g. {images['broken'][:3]}")
+        empty = page.evaluate(EMPTY_JS)
         # chromium shrinks every page when anything is wider than the paper: find such elements
         page.set_viewport_size({"width": CONTENT_PX, "height": 1400})
         fitted = page.evaluate(FIT_JS, CONTENT_PX)
@@ -331,7 +342,7 @@ def build_pdf(site: Path, out: Path, toc: Path, config: Path) -> dict:
         print(f"pdf: page errors while printing (not fatal): {errors[:3]}", file=sys.stderr)
     times["total_s"] = time.perf_counter() - t0
     (out.parent / "code.txt").write_text(code)    # for the raw-TeX check of tests/pdf_checks.py
-    return {"pages": n, "images": images["shown"], "fitted": fitted, "overflow": overflow, "toc": [dict(e, page=where[e["id"]]) for e in prep["toc"]], "times": times}
+    return {"pages": n, "images": images, "empty": empty, "fitted": fitted, "overflow": overflow, "toc": [dict(e, page=where[e["id"]]) for e in prep["toc"]], "times": times}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # What `make test` runs, after `make venv assets`: one line per stage, each timed; a table of the
 # stage times is printed at the end (also when a stage fails).
+# The link check runs after the PDF (the front page links it once it exists).
 # Each notebook is executed once: by the book build (static explorers and their frames are
 # written then); nbval then compares the build's executed copies (_build/jupyter_execute) with the
 # saved outputs (book/conftest.py --nbval-saved-run), with nbval's own markers and comparison.
@@ -63,6 +64,7 @@ echo "== unit tests and doctests: started beside the next stages (output in $log
 
 stage "the book as one PDF (make pdf)" make --no-print-directory pdf
 stage "PDF checks (tests/pdf_checks.py)" "$bin/pytest" -q tests/pdf_checks.py
+stage "link check of the built site (scripts/links.py)" "$bin/python" scripts/links.py
 stage "browser suite (tests/browser: built site, live JupyterLab; no network)" bash scripts/browser.sh
 
 echo "== unit tests and doctests (waiting for them to end)"

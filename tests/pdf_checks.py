@@ -128,3 +128,21 @@ def test_explorers_print_their_default_frame() -> None:
     text = " ".join(" ".join(p.split()) for p in pages())
     assert text.count("Printed: the default frame") >= 20, "explorer notes missing"
     assert "for full control" not in text    # the site's note about the sliders is not printed
+
+
+def test_every_image_printed() -> None:
+    """Each image the page showed is an image of the PDF (chromium prints a broken one as its alt
+    text; scripts/pdf.py stops when one did not load), and each explorer printed its frame."""
+    images = json.loads((PDF.parent / "toc.json").read_text())["images"]
+    assert not images["broken"], images["broken"][:5]
+    rows = subprocess.run(["pdfimages", "-list", str(PDF)], capture_output=True, text=True, check=True).stdout
+    printed = sum(1 for row in rows.splitlines()[2:] if row.split()[2:3] == ["image"])
+    assert printed >= images["raster"] > 0, f"{printed} images in the PDF, {images['raster']} shown in the page"
+    notes = " ".join(" ".join(p.split()) for p in pages()).count("Printed: the default frame")
+    assert images["explorers"] == notes, f"{images['explorers']} explorer frames loaded for {notes} explorers"
+
+
+def test_no_empty_boxes() -> None:
+    """No code or output box prints empty (a tall blank frame at a page's end)."""
+    empty = json.loads((PDF.parent / "toc.json").read_text())["empty"]
+    assert not empty, f"{len(empty)} empty boxes: {empty[:5]}"

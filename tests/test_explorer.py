@@ -324,3 +324,22 @@ def test_frames_are_the_same_bytes_on_one_and_two_processes(monkeypatch):
         monkeypatch.setenv(explorer.JOBS_ENV, jobs)
         frames[jobs] = [(f.src, f.error) for f in explorer.build(figures.fig_2_2, static).frames.values()]
     assert frames["1"] == frames["2"] and all(src for src, _ in frames["1"])
+
+
+def test_single_page_build_takes_the_html_builds_frames(tmp_path) -> None:
+    """``make pdf`` after ``make book``: the single page's explorers get the frames of _build/html."""
+    from types import SimpleNamespace
+
+    from pputils.interactive.explorer import _frames_of_html_build
+
+    single, frames = tmp_path / "singlehtml", tmp_path / "html" / "_explorer" / "ppx-1"
+    (single / "_explorer").mkdir(parents=True)
+    frames.mkdir(parents=True)
+    (frames / "0.png").write_bytes(b"png")
+    (single / "index.html").write_text('<div class="pp-explorer" id="ppx-1" data-folder="ppx-1">')
+    app = SimpleNamespace(builder=SimpleNamespace(name="singlehtml"), outdir=str(single))
+    _frames_of_html_build(app, None)
+    assert (single / "_explorer" / "ppx-1" / "0.png").read_bytes() == b"png"
+    (single / "index.html").write_text('<div class="pp-explorer" id="ppx-2" data-folder="ppx-2">')
+    with pytest.raises(RuntimeError, match="1 explorers have frames neither"):
+        _frames_of_html_build(app, None)

@@ -44,3 +44,16 @@ def test_each_kind_of_fault_is_found(tmp_path: Path) -> None:
                       "book/a.html: no anchor #nowhere in book/b.html",
                       "book/a.html: link to a host the site does not need: https://cdn.example.org/x.js",
                       "book/a.html: explorer frame missing: _explorer/ppx-1/1.png"]
+
+
+def test_front_page_links_the_pdf_only_when_it_exists(tmp_path: Path) -> None:
+    from pputils.interactive.explorer import _PDF_OFF, _PDF_ON, link_pdf
+
+    (tmp_path / "book").mkdir()
+    index = tmp_path / "book" / "index.html"
+    index.write_text(f"<p>{_PDF_ON}pp-unicycle.pdf</a></p>")
+    assert not link_pdf(tmp_path) and index.read_text() == f"<p>{_PDF_OFF}pp-unicycle.pdf</a></p>"
+    assert links.check(tmp_path)[0] == []
+    (tmp_path / "pp-unicycle.pdf").write_bytes(b"%PDF-")
+    assert link_pdf(tmp_path) and index.read_text() == f"<p>{_PDF_ON}pp-unicycle.pdf</a></p>"
+    assert links.check(tmp_path)[0] == []

@@ -346,12 +346,14 @@ def test_dark_mode(base_url: str, browser) -> None:
 
 
 def test_front_page_links_the_pdf(pages, base_url: str) -> None:
-    """The front page links the book's PDF, and (once `make pdf` has run) the link works."""
+    """The front page links the book's PDF once `make pdf` has run, and the link works; before,
+    the name is there without a link (pputils.interactive.explorer.link_pdf)."""
     page = pages(PAGES[0]).page
     links = page.locator("a[href$='pp-unicycle.pdf']")
+    if not (TOC.parent / "_build" / "html" / "pp-unicycle.pdf").is_file():
+        assert links.count() == 0 and page.locator("a.pp-pdf-missing").count() == 1
+        pytest.skip("no PDF built (make pdf): no link to it")
     assert links.count() == 1, "no link to pp-unicycle.pdf on the front page"
-    if not (TOC.parent / "_build" / "pdf" / "book.pdf").is_file():
-        pytest.skip("no PDF built (make pdf): the link target is not checked")
     href = links.first.evaluate("a => a.href")
     got = page.request.get(href)
     assert got.status == 200 and got.body()[:5] == b"%PDF-", f"{href}: HTTP {got.status}"
