@@ -152,9 +152,8 @@ def _from_start_note(defaults: dict, given: dict, p: dict, q0, message: str) -> 
     if not names:
         return ""
     derived = "; ".join(f"{name} = {defaults[name]!r} = {p[name]:.6g}" for name in names)
-    start = ", ".join(f"{float(v):.6g}" for v in q0)   # not numpy's printer: 0.5 ms per rejected draw
-    return (f". You did not set {', '.join(names)}: its default depends on the start q0 = ({start}) "
-            f"({derived}); set it explicitly, or start from another pose")
+    return (f". You did not set {', '.join(names)}: its default depends on the start q0 = "  # not numpy's printer (slow)
+            f"({', '.join(f'{float(v):.6g}' for v in q0)}) ({derived}); set it explicitly, or start from another pose")
 
 
 def _check_feasible(s: Setup) -> None:
