@@ -245,11 +245,14 @@ SHOTS.mkdir(parents=True, exist_ok=True)
 
 def _read(page, panel: str, md: str, wanted: list[str]) -> dict:
     """What the notebook's rendered markdown shows, once every text of ``wanted`` is there (the
-    expressions' values come after the markdown, one by one) or a minute has passed."""
+    expressions' values come after the markdown, one by one) or a minute has passed. The values are
+    looked for in the text content, collapsed solutions included (their numbers are rendered, only
+    not shown until the student opens them); ``texts`` is what is visible."""
     deadline = time.monotonic() + 60
     while True:
         texts = page.locator(md).all_inner_texts()
-        missing = [v for v in wanted if v not in "\n".join(texts)]
+        content = "\n".join(page.locator(md).all_text_contents())
+        missing = [v for v in wanted if v not in content]
         if not missing or time.monotonic() > deadline:
             break
         page.wait_for_timeout(250)
