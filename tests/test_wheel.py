@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tarfile
@@ -31,9 +32,14 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def dist(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("dist")
+    # from a copy of the checkout: setuptools writes pputils.egg-info and build/ into the tree it builds,
+    # which other tests running beside this one read
+    src = tmp_path_factory.mktemp("src") / "pp-unicycle"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(*OUTPUTS, "build", "*.egg-info"))
     env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ['PATH']}"}   # build's --installer uv
-    subprocess.run([sys.executable, "-m", "build", "--installer", "uv", "--outdir", str(out), str(ROOT)],
-                   check=True, capture_output=True, text=True, env=env, cwd=out)
+    proc = subprocess.run([sys.executable, "-m", "build", "--installer", "uv", "--outdir", str(out), str(src)],
+                          capture_output=True, text=True, env=env, cwd=out)
+    assert proc.returncode == 0, f"python -m build failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-3000:]}"
     return out
 
 
