@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The browser suite: tests/browser/site_checks.py against the built site in _build/html, and
-# tests/browser/live_lab.py (JupyterLab: every notebook opened and run, one control of each explorer moved live):
+# tests/browser/live_lab.py (JupyterLab: every notebook opened and read, two run whole, every explorer run and moved live):
 # Debian's chromium driven by Playwright, the network off (unshare -n, loopback up), the two files
 # on two processes (pytest-xdist --dist loadfile: each waits on its browser about half the time).
 # Installs chromium with apt when it is missing and we are root; otherwise fails clearly.
@@ -24,7 +24,7 @@ if ! command -v chromium >/dev/null; then
   fi
 fi
 
-# site_checks.py: the built site; live_lab.py: JupyterLab on copies of the notebooks (each opened and run)
+# site_checks.py: the built site; live_lab.py: JupyterLab on copies of the notebooks
 # two processes, one per file (site checks, JupyterLab): each waits on its browser about half the time
 suite="$bin/pytest -p no:cacheprovider -q -n 2 --dist loadfile tests/browser/site_checks.py tests/browser/live_lab.py $*"
 if command -v ip >/dev/null && unshare -n true 2>/dev/null; then

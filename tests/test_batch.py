@@ -1,6 +1,7 @@
 """The batch simulator against one-at-a-time :func:`pputils.simulate`.
 
-For each law family, 20 random feasible poses are run both ways. Metrics and tolerances:
+For each law family, 20 random feasible poses are run both ways (6 for (2.19), whose runs cost
+most: a seed whose poses reach all four sign branches of T_b, which the test checks). Metrics and tolerances:
 
 * status (why the run stopped) is the same, except that a run may end "goal" in one and
   "singular" in the other: at the end of (3.16) r reaches 1e-12 within milliseconds of the
@@ -27,13 +28,15 @@ import numpy as np
 import pytest
 
 from pputils import BoundViolation, simulate
-from pputils.verification.batch import BatchResult, simulate_batch
+from pputils.verification.batch import BatchResult, _groups, simulate_batch
 from pputils.simulation import prepare
 
 #: 2.19 (its steps shrink as xi -> 0) and 4.23 with the heating reference cost most: slow
 CASES = [("3.5", None), ("3.16c", None), ("3.9", None), pytest.param("4.23", "heating", marks=pytest.mark.slow),
          ("4.17", "oscillator"), pytest.param("2.19", None, marks=pytest.mark.slow)]
 N = 20
+#: (poses, seed) where not (N, 7): (2.19) costs seconds a pose both ways; these 6 reach its four branches
+SAMPLE = {"2.19": (6, 9)}
 
 
 def feasible_poses(law: str, reference, n: int, seed: int) -> np.ndarray:
@@ -51,10 +54,13 @@ def feasible_poses(law: str, reference, n: int, seed: int) -> np.ndarray:
 
 @pytest.mark.parametrize("law,reference", CASES)
 def test_batch_agrees_with_simulate(law, reference):
-    q0s = feasible_poses(law, reference, N, seed=7)
+    n, seed = SAMPLE.get(law, (N, 7))
+    q0s = feasible_poses(law, reference, n, seed=seed)
+    if law == "2.19":   # the poses reach the four branches of T_b (signs of e(0))
+        assert len(_groups([prepare(law, q) for q in q0s])) == 4
     b = simulate_batch(law, q0s, reference=reference)
     assert isinstance(b, BatchResult)
-    assert b.final_state.shape[0] == N and b.time_to_goal.shape == (N,)
+    assert b.final_state.shape[0] == n and b.time_to_goal.shape == (n,)
     stop_close = []
     for i, q0 in enumerate(q0s):
         try:
@@ -97,16 +103,6 @@ def test_per_pose_parameters_follow_each_pose():
 
 
 @pytest.mark.slow
-def test_dfl_sign_groups():
-    """Poses in all four quadrants (four branches of T_b for (2.19)) in one batch."""
-    q0s = np.array([[1.0, 1.0, 0.3], [-1.0, 1.0, 0.3], [1.0, -1.0, 2.5], [-1.0, -1.0, 0.3]])
-    b = simulate_batch("2.19", q0s)
-    for i, q0 in enumerate(q0s):
-        r = simulate("2.19", q0)
-        assert b.status[i] == r.status
-        assert abs(b.time_to_goal[i] - r.time_to_goal()) <= 0.02
-
-
 def test_deterministic():
     q0s = feasible_poses("3.16c", None, 10, seed=3)
     a, b = simulate_batch("3.16c", q0s), simulate_batch("3.16c", q0s)

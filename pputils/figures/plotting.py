@@ -1002,8 +1002,9 @@ def _fig_texts(fig) -> list:
     return [*fig.texts, *([sup] if sup is not None else [])]
 
 
-def frozen_layout(fig, dpi: float = NOTEBOOK_DPI) -> tuple:
-    """The layout of ``fig`` at ``dpi`` (one pass of its layout engine), cropped to its tight box.
+def frozen_layout(fig, dpi: float = NOTEBOOK_DPI, margin: float = 0.1) -> tuple:
+    """The layout of ``fig`` at ``dpi`` (one pass of its layout engine), cropped to its tight box
+    and ``margin`` inches around it.
 
     Returns ``((width, height), axes positions, figure-text positions, legends outside)``:
     inches, fractions of the cropped figure (``None`` for an inset, which follows its
@@ -1012,7 +1013,7 @@ def frozen_layout(fig, dpi: float = NOTEBOOK_DPI) -> tuple:
     """
     fig.set_dpi(dpi)
     fig.draw_without_rendering()
-    box = fig.get_tightbbox().padded(0.1)
+    box = fig.get_tightbbox().padded(margin)
     W0, H0 = fig.get_size_inches()
 
     def moved(x, y):   # figure fraction before -> after the crop

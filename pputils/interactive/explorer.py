@@ -245,12 +245,24 @@ def draw(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: fl
     return fig, lay_out(fig, dpi)
 
 
+#: room a frame's layout leaves between panels (points; constrained layout's default is 3) and
+#: around the figure (inches): the other frames' tick labels, a little wider than the first's,
+#: still fit it, so few frames need a layout of their own (of Fig 3.3's 27 frames, 11 did with
+#: the defaults, each at about three times the cost; none do with these)
+FRAME_GAP_PT, FRAME_MARGIN_IN = 8.0, 0.25
+
+
 def lay_out(fig: "plt.Figure", dpi: float) -> tuple:
-    """Lay ``fig`` out once at ``dpi`` and draw it; returns the layout :func:`draw` reuses
+    """Lay ``fig`` out once at ``dpi``, with room for the other frames (:data:`FRAME_GAP_PT`),
+    and draw it; returns the layout :func:`draw` reuses
     (:func:`pputils.figures.plotting.frozen_layout`)."""
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
     from ..figures.plotting import draw_in, frozen_layout
 
-    layout = frozen_layout(fig, dpi)
+    if isinstance(engine := fig.get_layout_engine(), ConstrainedLayoutEngine):
+        engine.set(w_pad=FRAME_GAP_PT / 72, h_pad=FRAME_GAP_PT / 72)
+    layout = frozen_layout(fig, dpi, margin=FRAME_MARGIN_IN)
     draw_in(fig, layout, dpi)
     return layout
 
