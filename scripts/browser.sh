@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The browser suite: tests/browser/site_checks.py against the built site in _build/html, and
-# tests/browser/live_lab.py (JupyterLab: every notebook opened and read, two run whole, every explorer run and moved live):
+# tests/browser/live_lab.py (JupyterLab: every notebook opened and read, the chapters run whole, one control of each explorer moved live):
 # Debian's chromium driven by Playwright, the network off (unshare -n, loopback up), the two files
 # on two processes (pytest-xdist --dist loadfile: each waits on its browser about half the time).
 # Installs chromium with apt when it is missing and we are root; otherwise fails clearly.

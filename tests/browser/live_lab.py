@@ -11,14 +11,13 @@ written), open them in Debian's chromium and
 * save chapter 3 unchanged: the same bytes (``git status`` stays clean after a session);
 * every notebook, one after the other: opened without running, the prose is rendered MyST with its
   computed numbers (saved in the markdown cells with the outputs) and figure numbers, the
-  exercises' solutions are collapsed. Chapter 2 and the own-law page are then run whole (*Run All*):
-  no cell fails, the kernel re-evaluates every number of the prose and the page reads the same. The
-  other chapters with explorers run their setup cells and each explorer's cell (every notebook is
-  executed once by the book build, and nbval compares that run with the saved outputs: a second
-  *Run All* of chapters 3 to 5 here would cost about 500 CPU-s). Then one control of each live
-  explorer (33 in chapters 2-5) is moved with the keyboard and its figure changes (the explorer was
-  built in an earlier cell: the inline backend's end-of-cell handling is crossed, as a student
-  crosses it);
+  exercises' solutions are collapsed. Every chapter and the own-law page are then run whole (*Run
+  All*): no cell fails, the kernel re-evaluates every number of the prose and the page reads the
+  same. The appendices and the other pages are opened and read only (the book build executes
+  every notebook once, and nbval compares that run with the saved outputs). Then one control of
+  each live explorer (33 in chapters 2-5) is moved with the keyboard and its figure changes (the
+  explorer was built in an earlier cell: the inline backend's end-of-cell handling is crossed, as a
+  student crosses it);
 * chapter 3, explorer of Fig 3.3: ``k2`` typed, the figure changes; ``k3 = 0.5``, which (3.6)
   forbids, shows the error message.
 
@@ -167,13 +166,10 @@ RAW_MYST = ("{glue", "{eval}", ":::{", "```{", ":label:", ":class:", "{numref}",
 
 
 CHAPTERS = sorted(p.name for p in NOTEBOOK.parent.glob("*.ipynb"))
-#: run whole in JupyterLab (*Run All*): the shortest chapter with explorers, glued numbers and exercises,
-#: and the page where a student writes a law. Every notebook is executed once by the book build (nbval
-#: compares that run with the saved outputs); the others are opened and read here, and a chapter with
-#: explorers runs its setup cells and its explorers' cells only (a second run of all of them is ~500 CPU-s)
-RUN_ALL = ("ch2_preliminaries.ipynb", "own_law.ipynb")
-#: the setup cell of a chapter: the one that imports pputils (the cells before it run too)
-SETUP = re.compile(r"^(import pputils|from pputils)\b", re.M)
+#: run whole in JupyterLab (*Run All*): every chapter and the page where a student writes a law. The
+#: appendices, the part beyond the thesis, the API and citation pages are opened and read only: the
+#: book build executes every notebook once, and nbval compares that run with the saved outputs
+RUN_ALL = tuple(name for name in CHAPTERS if name.startswith("ch") or name == "own_law.ipynb")
 
 
 @pytest.fixture(scope="module")
@@ -198,8 +194,7 @@ def test_every_notebook_in_jupyterlab(lab_page, name):
     rendered MyST, every computed number of the prose shows its value (kept in the cell's metadata with
     the saved outputs, :func:`pputils.claims.inline.expression_results`), every figure reference its
     number, the solutions of the exercises are collapsed. For :data:`RUN_ALL`, after *Run All* the
-    same, with the numbers evaluated by the kernel, no cell failed; in the other chapters with
-    explorers, the setup cells and the explorers' cells run without failing. Then one control of
+    same, with the numbers evaluated by the kernel, no cell failed. Then one control of
     each live explorer is moved by the keyboard, in a later cell as far as the kernel is concerned,
     and its figure changes."""
     page, foreign = lab_page
@@ -230,6 +225,7 @@ def test_every_notebook_in_jupyterlab(lab_page, name):
         explorers = [i for i, c in enumerate(cells) if c["cell_type"] == "code" and "explore(" in "".join(c["source"])]
         errors = page.locator(f"#{panel} .jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr'],"
                               f" #{panel} [data-mime-type='application/vnd.jupyter.error']")
+        assert name in RUN_ALL or not explorers, f"{name} has explorers: add it to RUN_ALL"
         if name in RUN_ALL:
             # Run All: the kernel evaluates every cell and every expression of the prose again
             page.evaluate("(id) => { window.ppDone = undefined; jupyterapp.commands.execute('notebook:run-all-cells',"
@@ -240,15 +236,6 @@ def test_every_notebook_in_jupyterlab(lab_page, name):
             page.screenshot(path=str(SHOTS / f"lab_run_all_{Path(name).stem}.png"))
             _assert_reads(name, "after Run All", ran, prose)
             assert ran["unknown"] == opened["unknown"]
-        elif explorers:
-            # the cells up to the import of pputils, then each explorer's cell, one after the other
-            setup = next(i for i, c in enumerate(cells) if c["cell_type"] == "code" and SETUP.search("".join(c["source"])))
-            run = [i for i, c in enumerate(cells[:setup + 1]) if c["cell_type"] == "code"] + explorers
-            _await_js(page, "async ([id, cells]) => { const nb = window.ppOpened.content; for (const i of cells) {"
-                      " nb.activeCellIndex = i; nb.deselectAll(); const ok = await jupyterapp.commands.execute("
-                      "'notebook:run-cell', {semanticWidget: id}); if (!ok) throw new Error('cell ' + i + ' failed'); } }",
-                      [panel, run], timeout=6 * RUN_TIMEOUT_MS)
-            assert errors.count() == 0, f"{name}: a cell failed: {errors.first.inner_text()[:500]}"
 
         dead = []
         for index in explorers:
