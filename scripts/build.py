@@ -30,14 +30,20 @@ UNDECLARED_SAFE = ("sphinx_multitoc_numbering",)
 
 #: pages in decreasing execution time (measured in a book build on 2 cores); the others follow
 SLOWEST = ["book/ch4_time_varying", "book/ch3_polar", "book/ch2_preliminaries", "book/ch5_ros",
-           "book/appendix_verification", "book/appendix_claims", "book/appendix_montecarlo",
-           "book/beyond_limits", "book/beyond_ros_tv", "book/own_law", "book/api"]
+           "book/appendix_claims", "book/appendix_verification", "book/beyond_limits",
+           "book/appendix_montecarlo", "book/own_law", "book/beyond_ros_tv", "book/ch6_conclusions"]
 
 
 def one_page_per_task(docnames, nproc, maxbatch=10) -> list[list[str]]:
-    """Sphinx's ``make_chunks`` replaced: one page per task, the slowest first."""
+    """Sphinx's ``make_chunks`` replaced: one page per task, started slowest first.
+
+    Sphinx's ``ParallelTasks`` starts the first ``nproc`` tasks as they are added and keeps the
+    others in a dict that it empties with ``popitem()``, last in first out: those go in reversed.
+    (In slowest-first order, chapters 2 and 5 were read last, one core idle beside them.)
+    """
     rank = {name: i for i, name in enumerate(SLOWEST)}
-    return [[name] for name in sorted(docnames, key=lambda name: rank.get(name, len(SLOWEST)))]
+    pages = sorted(docnames, key=lambda name: rank.get(name, len(SLOWEST)))
+    return [[name] for name in pages[:nproc] + pages[nproc:][::-1]]
 
 
 def declare_safe(is_parallel_allowed):

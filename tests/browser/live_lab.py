@@ -145,6 +145,7 @@ def _is_figure(src: str) -> bool:
     return src.startswith(("data:image/png", "blob:"))
 
 
+@pytest.mark.xdist_group("lab-2")
 def test_open_and_save_changes_no_byte(lab, browser):
     """Opening the chapter (its kernel starts) and saving it unchanged rewrites the same bytes:
     ``git status`` stays clean after a JupyterLab session."""
@@ -188,7 +189,16 @@ def lab_page(lab, browser):
     page.close()
 
 
-@pytest.mark.parametrize("name", CHAPTERS)
+#: the JupyterLab tests on two processes, each with its own JupyterLab (scripts/browser.sh: pytest-xdist
+#: --dist loadgroup), in two groups of about equal length: chapter 4 (the longest, about 300 s on a busy
+#: machine) and the short pages; chapters 2, 3 and 5 and the save test
+LAB_1 = {"ch4_time_varying.ipynb", "ch6_conclusions.ipynb", "own_law.ipynb", "api.ipynb", "cite.ipynb",
+         "appendix_claims.ipynb", "appendix_montecarlo.ipynb", "appendix_verification.ipynb",
+         "beyond_limits.ipynb", "beyond_ros_tv.ipynb"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xdist_group("lab-1" if n in LAB_1 else "lab-2"))
+                                  for n in CHAPTERS])
 def test_every_notebook_in_jupyterlab(lab_page, name):
     """Each notebook as a student meets it in JupyterLab. Opened, before anything runs: the markdown is
     rendered MyST, every computed number of the prose shows its value (kept in the cell's metadata with

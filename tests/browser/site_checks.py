@@ -21,6 +21,9 @@ import pytest
 
 TOC = Path(os.environ.get("PP_TOC", Path(__file__).resolve().parents[2] / "_toc.yml"))
 
+#: one process for every check of the built site (scripts/browser.sh: pytest-xdist --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("site")
+
 #: Thesis figures per chapter page (the single list of what the site must show).
 FIGURE_COUNTS = {"book/ch2_preliminaries": 3, "book/ch3_polar": 12, "book/ch4_time_varying": 16, "book/ch5_ros": 6}
 FIGURES = {page: [f"{page.split('/ch')[1][0]}.{m}" for m in range(1, n + 1)] for page, n in FIGURE_COUNTS.items()}
@@ -318,6 +321,8 @@ def test_dark_mode(base_url: str, browser) -> None:
     page.on("pageerror", lambda e: "THEBE_JS_URL" in str(e.message) or errors.append(f"js: {e.message}"))
     try:
         page.goto(base_url + DARK_PAGE + ".html", wait_until="networkidle")
+        # the theme's script resolves "auto" to the system's scheme once the page has loaded
+        page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=30_000)
         html = page.evaluate("() => ({mode: document.documentElement.dataset.mode, "
                              "theme: document.documentElement.dataset.theme, "
                              "bg: getComputedStyle(document.body).backgroundColor})")
