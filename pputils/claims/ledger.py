@@ -916,6 +916,8 @@ def settles_off_zero(res, name: str, last: float = 10.0) -> tuple[float, float]:
 def _c_c2():
     res = run_c6()
     final, spread = settles_off_zero(res, "delta")
+    # two digits: the third sits on a rounding edge (1.7655e-05), and the CPU's floating-point paths tip it
+    spread = float(f"{spread:.2g}")
     return {"final |δ| [rad]": final, "range of δ, last 10 s [rad]": spread, "final r [m]": float(res.r[-1])}, \
         _v(res.status != "violated" and final > 0.01 and spread < 1e-3), ""
 
