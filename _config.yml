@@ -55,6 +55,7 @@ sphinx:
     - pputils.interactive.explorer   # sets PPUTILS_STATIC=1: explore() renders kernel-free explorers, no widgets
     - pputils.launch                 # no launch buttons unless repository.url is set
     - pputils.claims.inline          # {eval}`claims.glued.NAME`: the glued number, on the site as in JupyterLab
+    - pputils.interactive.access     # text alternatives from the captions, controls named by their text
   config:
     # API page: numpy docstrings; types are documented in the Parameters sections, not the
     # signatures (no intersphinx offline, so numpy.ndarray in a signature could not resolve)
@@ -78,6 +79,8 @@ sphinx:
     # unset, its page script starts in mode "" and logs "Got invalid theme mode". "auto"
     # follows the reader's system setting; the header button switches auto/dark/light.
     html_context: {default_mode: auto}
+    # one search control: the header's button (on every width), not also a field in the sidebar
+    html_sidebars: {"**": [navbar-logo.html, icon-links.html, sbt-sidebar-nav.html]}
     bibtex_reference_style: author_year
     numfig: true
     numfig_secnum_depth: 1   # "Figure 3.10": numbered per chapter (needs numbered: true in _toc.yml)

@@ -28,6 +28,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
+from scipy.integrate import RK45
 
 import pputils
 from pputils import LAWS, BoundViolation, SimulationError, simulate
@@ -380,6 +381,16 @@ def test_turtlesim_gives_a_finite_log_or_a_documented_error(law, rate, dt, t_fin
 
 # ----------------------------------------------------------------------------- runs that end in a budget
 
+class _Collapsing(RK45):
+    """RK45 whose step fails from t = 0.2 s on, as scipy's solvers fail when the step size falls below
+    the spacing of the floating-point numbers."""
+
+    def _step_impl(self):
+        if self.t > 0.2:
+            return False, "Required step size is less than spacing between numbers."
+        return super()._step_impl()
+
+
 @pytest.mark.parametrize("law,q0,kwargs,ends_in", [
     # the longest horizon accepted (MAX_T_FINAL), on a budget it outlasts: the work budget ends it
     ("4.23", Q0, {"t_final": 3600.0, "dt": 0.1, "max_evals": 20_000}, "work budget of max_evals = 20000"),
@@ -387,11 +398,14 @@ def test_turtlesim_gives_a_finite_log_or_a_documented_error(law, rate, dt, t_fin
     ("4.2", (700.0, 700.0, 0.0), {"max_evals": 5_000}, "work budget of max_evals = 5000"),
     # stiff gain at the default budget: the pace check gives up early
     ("3.16", Q0, {"k2": 1e200}, "the run stalled"),
-    # gain whose inputs overflow: the step-size collapse check
-    ("3.16", Q0, {"k2": 1e100, "t_final": 2.0}, "the step size collapsed"),
+    # a solver whose step size collapses at t = 0.2 s: the collapse check (a natural case, k2 = 1e100,
+    # collapses on one CPU and stalls on another, where LSODA accepts a non-finite step first)
+    ("3.16", Q0, {"method": "collapsing", "t_final": 2.0}, "the step size collapsed"),
 ])
 def test_every_run_ends_within_the_limit(law, q0, kwargs, ends_in):
     """Each case reaches the check it names (none is refused up front) and ends there, within the limit."""
+    if kwargs.get("method") == "collapsing":
+        kwargs = {**kwargs, "method": _Collapsing}
     with time_limit(), pytest.raises(SimulationError, match=ends_in) as info:
         simulate(law, q0, **kwargs)
     res = info.value.result  # the trajectory up to the stop, when there is one: finite

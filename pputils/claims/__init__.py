@@ -20,7 +20,9 @@ __all__ = ["measures", "CLAIMS", "Claim", "Verdict", "evaluate", "evaluate_all",
            "HOLDS", "FAILS", "QUALIFIED", "VERDICTS", "counts", "fmt", "glue", "glue_saved", "glued", "coord_settling", "ttg", "turtle_path_gap", "turtle_ttg"]
 
 _LABEL = {HOLDS: "holds", QUALIFIED: "holds with a qualification", FAILS: "fails"}
-_STYLE = {HOLDS: "color:#1a7f37", QUALIFIED: "color:#9a6700", FAILS: "color:#cf222e"}
+#: verdict colours for a light page, at least 4.5:1 on white and on the theme's striped rows (#f3f4f5);
+#: the site's dark mode sets its own per class (_static/pp-reading.css)
+_STYLE = {HOLDS: "color:#1a7f37", QUALIFIED: "color:#8a5a00", FAILS: "color:#cf222e"}
 
 
 def counts(verdicts: list[Verdict]) -> dict:
@@ -81,7 +83,7 @@ class ClaimsTable:
                 cells.append(f"{e(c.measure)}<br><small><em>Criterion:</em> {e(c.criterion)}</small>")
             cells.append(e(v.numbers_text()))
             note = f"<br><small>{e(v.note)}</small>" if v.note else ""
-            cells.append(f"<strong style=\"{_STYLE[v.verdict]}\">{e(_LABEL[v.verdict])}</strong>{note}")
+            cells.append(f"<strong class=\"pp-{v.verdict}\" style=\"{_STYLE[v.verdict]}\">{e(_LABEL[v.verdict])}</strong>{note}")
             rows.append("<tr>" + "".join(f"<td>{x}</td>" for x in cells) + "</tr>")
         return ("<div class=\"pputils-claims\"><p>" + e(self._tally()) + "</p>\n<table class=\"table\">\n<thead><tr>"
                 + "".join(f"<th>{h}</th>" for h in head) + "</tr></thead>\n<tbody>\n" + "\n".join(rows)

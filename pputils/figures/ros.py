@@ -323,6 +323,7 @@ def animate(log: ts.TurtleLog, frames: int = 50, dpi: int = 60, interval: int = 
         return trail, body, title
 
     anim = _LightAnimation(fig, draw, frames=len(idx), interval=interval, blit=False)
+    anim.alt = f"The turtle driven by law ({log.law}) along its white trail to the gold star, in turtlesim's window"
     plt.close(fig)
     return anim
 
@@ -332,7 +333,10 @@ _FRAME_URI = __import__("re").compile(r"data:image/png;base64,([A-Za-z0-9+/=\\\n
 
 class _LightAnimation(animation.FuncAnimation):
     """A FuncAnimation whose ``to_jshtml`` frames are 32-colour PNGs (a third of the bytes:
-    the chapter-5 page stays under 4 MB when it opens, issue 12)."""
+    the chapter-5 page stays under 4 MB when it opens, issue 12), with a text alternative on the
+    image and a name on the frame slider (``alt``)."""
+
+    alt = "an animation"
 
     def to_jshtml(self, *args, **kwargs) -> str:
         import base64
@@ -347,7 +351,10 @@ class _LightAnimation(animation.FuncAnimation):
             img.save(out, format="png", optimize=True)
             return "data:image/png;base64," + base64.b64encode(out.getvalue()).decode("ascii")
 
-        return plotting.CDN_STYLESHEET.sub("", _FRAME_URI.sub(light, super().to_jshtml(*args, **kwargs)))
+        out = plotting.CDN_STYLESHEET.sub("", _FRAME_URI.sub(light, super().to_jshtml(*args, **kwargs)))
+        from html import escape
+        return out.replace('<img id="_anim_img', f'<img alt="{escape(self.alt)}" id="_anim_img', 1).replace(
+            '<input id="_anim_slider', '<input aria-label="frame of the animation" id="_anim_slider', 1)
 
 
 def turtle_summary(*logs: ts.TurtleLog, tol: float = 0.01, arrival_tol: float = 0.05) -> str:

@@ -10,6 +10,9 @@ full-page screenshot is saved. Chapters: every thesis figure number is a figure 
 every simulated figure has a kernel-free explorer whose sliders change the frame without
 resetting each other, whose frames are files fetched on demand at twice the CSS pixel
 density, and the chapter-5 turtle animation plays. A page transfers at most 4 MB when it opens.
+Readers (issue 25): axe-core finds no serious or critical violation on any page, light or dark;
+at 390 and 1280 px nothing is cut and there is one search control; an explorer and the animation
+work from the keyboard alone.
 """
 from __future__ import annotations
 
@@ -362,3 +365,146 @@ def test_front_page_links_the_pdf(pages, base_url: str) -> None:
     href = links.first.evaluate("a => a.href")
     got = page.request.get(href)
     assert got.status == 200 and got.body()[:5] == b"%PDF-", f"{href}: HTTP {got.status}"
+
+
+# ----------------------------------------------------------------------------- readers (issue 25)
+
+#: axe-core, fetched from npm by scripts/vendor-assets.sh (`make assets`) and injected into each page
+AXE = TOC.parent / ".cache" / "axe-core" / "axe.min.js"
+#: impacts that fail the scan (axe's "minor" and "moderate" findings are not gated)
+SEVERE = ("serious", "critical")
+#: axe's default rules (WCAG 2.x A/AA and best practices) plus this experimental one, which names
+#: controls whose accessible name does not contain their visible text
+AXE_OPTIONS = {"resultTypes": ["violations"], "rules": {"label-content-name-mismatch": {"enabled": True}}}
+
+
+@pytest.fixture(scope="module")
+def contexts(browser):
+    """``(scheme, width)`` → a browser context with that colour scheme and viewport width."""
+    made: dict = {}
+
+    def get(scheme: str, width: int):
+        if (scheme, width) not in made:
+            made[scheme, width] = browser.new_context(color_scheme=scheme, viewport={"width": width, "height": 900})
+        return made[scheme, width]
+
+    yield get
+    for ctx in made.values():
+        ctx.close()
+
+
+def _open(ctx, base_url: str, name: str):
+    page = ctx.new_page()
+    page.goto(base_url + name + ".html", wait_until="networkidle")
+    if page.locator(".math").count():
+        page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=20000)
+        page.evaluate("MathJax.startup.promise")
+    page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=30_000)
+    return page
+
+
+@pytest.mark.parametrize("scheme", ["light", "dark"])
+@pytest.mark.parametrize("name", PAGES)
+def test_accessibility(contexts, base_url: str, name: str, scheme: str) -> None:
+    """axe-core finds no serious or critical violation on the page (contrast, text alternatives,
+    labels, names of controls, ARIA structure), in light and in dark mode."""
+    assert AXE.is_file(), f"{AXE} is missing: run `make assets` (scripts/vendor-assets.sh)"
+    page = _open(contexts(scheme, 1200), base_url, name)
+    try:
+        page.add_script_tag(path=str(AXE))
+        found = page.evaluate("o => axe.run(document, o)", AXE_OPTIONS)
+    finally:
+        page.close()
+    bad = [f"{v['id']} ({v['impact']}, {len(v['nodes'])}x): {v['help']}; first: {v['nodes'][0]['target']}"
+           for v in found["violations"] if v["impact"] in SEVERE]
+    assert not bad, f"{name} ({scheme}):\n" + "\n".join(bad)
+
+
+_LAYOUT_JS = """() => {
+  const main = document.querySelector("main");
+  const say = e => e.tagName.toLowerCase() + (e.id ? "#" + e.id : "") + " '" +
+                   (e.textContent || "").trim().replace(/\\s+/g, " ").slice(0, 50) + "'";
+  const scrolls = e => ["auto", "scroll"].includes(getComputedStyle(e).overflowX);
+  const out = {cut: [], code: [], tables: [], hints: []};
+  for (const e of main.querySelectorAll("*")) {
+    if (!e.getClientRects().length || e.closest("mjx-assistive-mml")) continue;
+    if (!["hidden", "clip"].includes(getComputedStyle(e).overflowX)) continue;
+    const math = e.matches(".math, mjx-container") ? e.querySelector("mjx-math") : null;
+    if (math) {   // a formula is cut when it passes the edge of this box with no scroll box between
+      let s = math.parentElement;
+      while (s !== e && !scrolls(s)) s = s.parentElement;
+      const r = math.getBoundingClientRect(), b = e.getBoundingClientRect();
+      if (s === e && (r.left < b.left - 2 || r.right > b.right + 2)) out.cut.push(say(e));
+    } else if (e.scrollWidth > e.clientWidth + 2) out.cut.push(say(e));
+  }
+  for (const e of main.querySelectorAll("p code, li code")) {
+    if (e.getBoundingClientRect().right > e.closest("p, li").getBoundingClientRect().right + 2) out.code.push(say(e));
+  }
+  for (const t of main.querySelectorAll("table")) {
+    if (t.getBoundingClientRect().width > t.parentElement.clientWidth + 2) out.tables.push(say(t));
+  }
+  for (const e of main.querySelectorAll(".cell_output figure, .pp-explorer")) {
+    let s = e;
+    while (s && s !== main && !scrolls(s)) s = s.parentElement;
+    if (!s || s === main || s.scrollWidth <= s.clientWidth + 2) continue;   // fits its column
+    const hint = getComputedStyle(e, "::before").content;
+    const cap = e.querySelector(":scope > figcaption, :scope > .pp-explorer-controls");
+    if (!hint || hint === "none" || (cap && getComputedStyle(cap).position !== "sticky")) out.hints.push(say(e));
+  }
+  return out;
+}"""
+
+
+@pytest.mark.parametrize("width", [390, 1280])
+@pytest.mark.parametrize("name", PAGES)
+def test_nothing_cut(contexts, base_url: str, name: str, width: int) -> None:
+    """At phone (390 px) and laptop (1280 px) width nothing is cut: no content passes the edge of a box
+    that clips it (display and inline formulas included: they scroll), inline code wraps, a figure or
+    explorer wider than the column says that it scrolls and keeps its caption in view, and at
+    1280 px every table fits its column."""
+    page = _open(contexts("light", width), base_url, name)
+    try:
+        got = page.evaluate(_LAYOUT_JS)
+        searches = page.evaluate("() => [...document.querySelectorAll('.search-button__button, input[type=search]')]"
+                                 ".filter(e => e.getClientRects().length && e.getBoundingClientRect().width > 0).length")
+    finally:
+        page.close()
+    if width < 1000:
+        got.pop("tables")   # a table wider than a phone scrolls in its own box
+    faults = {k: v for k, v in got.items() if v}
+    assert not faults, f"{name} at {width} px: {faults}"
+    assert searches == 1, f"{name} at {width} px shows {searches} search controls, not one"
+
+
+def _tab_to(page, selector: str, limit: int = 800) -> int:
+    """Press Tab until ``selector`` has the focus; the number of presses (fails after ``limit``)."""
+    for n in range(1, limit + 1):
+        page.keyboard.press("Tab")
+        if page.evaluate("s => !!document.activeElement && document.activeElement.matches(s)", selector):
+            return n
+    raise AssertionError(f"{limit} presses of Tab never reached {selector}")
+
+
+def test_explorers_from_the_keyboard(contexts, base_url: str) -> None:
+    """With the keyboard alone: Tab reaches an explorer's slider on chapter 3 and the arrow keys
+    change its frame; Tab reaches the chapter-5 animation's Play button and Enter plays it."""
+    page = _open(contexts("light", 1200), base_url, "book/ch3_polar")
+    try:
+        _tab_to(page, "input.pp-explorer-slider")
+        state = "() => document.activeElement.closest('.pp-explorer').dataset.key"
+        before = page.evaluate(state)
+        at_end = page.evaluate("() => +document.activeElement.value === +document.activeElement.max")
+        page.keyboard.press("ArrowLeft" if at_end else "ArrowRight")
+        assert page.evaluate(state) != before, "the arrow key did not change the explorer's frame"
+    finally:
+        page.close()
+    page = _open(contexts("light", 1200), base_url, ANIMATION_PAGE)
+    try:
+        _tab_to(page, ".animation button[title='Play']")
+        img = page.locator(".animation img").first
+        first = img.get_attribute("src")
+        page.keyboard.press("Enter")
+        page.wait_for_timeout(1500)
+        assert img.get_attribute("src") != first, "Enter on Play did not advance the animation"
+    finally:
+        page.close()
