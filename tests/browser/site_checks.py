@@ -376,6 +376,8 @@ SEVERE = ("serious", "critical")
 #: axe's default rules (WCAG 2.x A/AA and best practices) plus this experimental one, which names
 #: controls whose accessible name does not contain their visible text
 AXE_OPTIONS = {"resultTypes": ["violations"], "rules": {"label-content-name-mismatch": {"enabled": True}}}
+#: the reader checks load every page four more times: a process of their own (scripts/browser.sh)
+READERS = pytest.mark.xdist_group("readers")
 
 
 @pytest.fixture(scope="module")
@@ -403,6 +405,7 @@ def _open(ctx, base_url: str, name: str):
     return page
 
 
+@READERS
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("name", PAGES)
 def test_accessibility(contexts, base_url: str, name: str, scheme: str) -> None:
@@ -455,6 +458,7 @@ _LAYOUT_JS = """() => {
 }"""
 
 
+@READERS
 @pytest.mark.parametrize("width", [390, 1280])
 @pytest.mark.parametrize("name", PAGES)
 def test_nothing_cut(contexts, base_url: str, name: str, width: int) -> None:
@@ -485,6 +489,7 @@ def _tab_to(page, selector: str, limit: int = 800) -> int:
     raise AssertionError(f"{limit} presses of Tab never reached {selector}")
 
 
+@READERS
 def test_explorers_from_the_keyboard(contexts, base_url: str) -> None:
     """With the keyboard alone: Tab reaches an explorer's slider on chapter 3 and the arrow keys
     change its frame; Tab reaches the chapter-5 animation's Play button and Enter plays it."""
