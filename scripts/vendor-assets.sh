@@ -21,7 +21,7 @@ AXE=axe-core@4.14.1
 cache=.cache/npm
 out=_assets/vendor
 stamp="$out/.stamp-$(cat scripts/vendor-assets.sh scripts/widgets-shim.js | md5sum | cut -c1-12)"
-[ -f "$stamp" ] && exit 0
+[ -f "$stamp" ] && [ -f .cache/axe-core/axe.min.js ] && exit 0   # axe-core lies outside $out
 
 mkdir -p "$cache"
 unpack() {  # unpack SPEC DEST [PATH-IN-PACKAGE...]

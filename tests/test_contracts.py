@@ -400,12 +400,10 @@ class _Collapsing(RK45):
     ("3.16", Q0, {"k2": 1e200}, "the run stalled"),
     # a solver whose step size collapses at t = 0.2 s: the collapse check (a natural case, k2 = 1e100,
     # collapses on one CPU and stalls on another, where LSODA accepts a non-finite step first)
-    ("3.16", Q0, {"method": "collapsing", "t_final": 2.0}, "the step size collapsed"),
+    ("3.16", Q0, {"method": _Collapsing, "t_final": 2.0}, "the step size collapsed"),
 ])
 def test_every_run_ends_within_the_limit(law, q0, kwargs, ends_in):
     """Each case reaches the check it names (none is refused up front) and ends there, within the limit."""
-    if kwargs.get("method") == "collapsing":
-        kwargs = {**kwargs, "method": _Collapsing}
     with time_limit(), pytest.raises(SimulationError, match=ends_in) as info:
         simulate(law, q0, **kwargs)
     res = info.value.result  # the trajectory up to the stop, when there is one: finite

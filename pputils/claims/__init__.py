@@ -21,7 +21,7 @@ __all__ = ["measures", "CLAIMS", "Claim", "Verdict", "evaluate", "evaluate_all",
 
 _LABEL = {HOLDS: "holds", QUALIFIED: "holds with a qualification", FAILS: "fails"}
 #: verdict colours for a light page, at least 4.5:1 on white and on the theme's striped rows (#f3f4f5);
-#: the site's dark mode sets its own per class (_static/pp-reading.css)
+#: the site's dark mode sets its own per class (_static/pp-dark-mode.css)
 _STYLE = {HOLDS: "color:#1a7f37", QUALIFIED: "color:#8a5a00", FAILS: "color:#cf222e"}
 
 

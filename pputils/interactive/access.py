@@ -6,7 +6,7 @@
   "Toggle hidden content", which a speech-input user cannot say);
 * the bibliography's list loses its ``role="list"``: its children are anchors, not list items.
 
-The pages' colours and the phone layout are in ``_static/pp-reading.css``; one search button
+The pages' colours and layout are in ``_static/`` (``pp-reading.css``, dark mode and figures); one search button
 (:func:`one_search_button` and ``html_sidebars`` in ``_config.yml``). ``tests/browser/site_checks.py`` scans every page with
 axe-core in light and dark mode and checks the layout at 390 and 1280 px.
 """
