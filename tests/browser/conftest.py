@@ -25,6 +25,37 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "-
          "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"]
 #: jupyter-book 1 declares sphinx-thebe's THEBE_JS_URL twice on every page: harmless, and not ours
 KNOWN_ERRORS = {"Identifier 'THEBE_JS_URL' has already been declared"}
+#: How long a page may take to start MathJax and typeset. Not a speed check: on 2 loaded cores (the
+#: browser suite beside the unit tests) a CI machine once needed more than 20 s for chapter 3.
+MATH_TIMEOUT_MS = 120_000
+
+
+def _typeset(page) -> None:
+    """Wait until MathJax has typeset ``page`` (at once when it has no math).
+
+    When MathJax does not start, the error says what the page had loaded of it, so that a slow
+    machine and a missing script can be told apart.
+    """
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    if not page.locator(".math").count():
+        return
+    try:
+        page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise",
+                               timeout=MATH_TIMEOUT_MS)
+    except PlaywrightTimeout:
+        seen = page.evaluate("""() => ({state: document.readyState,
+            mathjax: performance.getEntriesByType('resource').filter(e => e.name.includes('mathjax'))
+                     .map(e => [e.name, Math.round(e.responseEnd), e.transferSize])})""")
+        raise AssertionError(f"MathJax did not start within {MATH_TIMEOUT_MS // 1000} s on {page.url}: "
+                             f"document {seen['state']}, MathJax resources (url, ms, bytes) {seen['mathjax']}") from None
+    page.evaluate("MathJax.startup.promise")
+
+
+@pytest.fixture(scope="session")
+def typeset():
+    """``typeset(page)``: wait until MathJax has typeset the page (see ``_typeset``)."""
+    return _typeset
 
 
 @dataclass
@@ -53,7 +84,10 @@ def base_url() -> Iterator[str]:
         def log_message(self, *args) -> None:
             pass
 
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(Quiet, directory=str(SITE)))
+    class Server(http.server.ThreadingHTTPServer):
+        request_queue_size = 128   # four browsers opening pages at once (the default backlog is 5)
+
+    server = Server(("127.0.0.1", 0), functools.partial(Quiet, directory=str(SITE)))
     threading.Thread(target=server.serve_forever, daemon=True).start()
     yield f"http://127.0.0.1:{server.server_port}/"
     server.shutdown()
@@ -98,9 +132,10 @@ def pages(base_url: str, browser) -> Iterator[dict]:
         page.on("response", response)
         page.on("request", lambda r: r.url.startswith((base_url, "data:", "blob:")) or got.foreign.append(r.url))
         page.goto(base_url + name + ".html", wait_until="networkidle")
-        if page.locator(".math").count():
-            page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=20000)
-            page.evaluate("MathJax.startup.promise")
+        try:
+            _typeset(page)
+        except AssertionError as e:
+            raise AssertionError(f"{e}; failed requests {got.failed}; errors {got.errors}") from None
         got.open_nbytes = got.nbytes
         got.open_responses = len(got.responses)
         SHOTS.mkdir(parents=True, exist_ok=True)

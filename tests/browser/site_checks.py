@@ -42,6 +42,9 @@ PENDING: dict[str, set[str]] = {}
 MAX_PAGE_BYTES = 4_000_000
 #: Largest total after a full-page screenshot has loaded every lazy image too.
 MAX_PAGE_BYTES_SCROLLED = 10_000_000
+#: Longest wait for something a page does as it loads (an image, the theme): a loaded 2-core
+#: machine, not a speed check (as conftest.MATH_TIMEOUT_MS).
+LOAD_TIMEOUT_MS = 120_000
 
 
 def toc_pages(toc: Path = TOC) -> list[str]:
@@ -216,7 +219,7 @@ def test_explorer_frames_are_crisp(pages, name: str) -> None:
         return
     img = ex.locator("img.pp-explorer-frame")
     img.scroll_into_view_if_needed()
-    page.wait_for_function("i => i.complete && i.naturalWidth > 0", arg=img.element_handle(), timeout=10000)
+    page.wait_for_function("i => i.complete && i.naturalWidth > 0", arg=img.element_handle(), timeout=LOAD_TIMEOUT_MS)
     natural, shown = img.evaluate("i => [i.naturalWidth, i.getBoundingClientRect().width]")
     assert natural >= 1.9 * shown, f"frame {natural} px wide shown at {shown:.0f} CSS px"
 
@@ -325,7 +328,7 @@ def test_dark_mode(base_url: str, browser) -> None:
     try:
         page.goto(base_url + DARK_PAGE + ".html", wait_until="networkidle")
         # the theme's script resolves "auto" to the system's scheme once the page has loaded
-        page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=30_000)
+        page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=LOAD_TIMEOUT_MS)
         html = page.evaluate("() => ({mode: document.documentElement.dataset.mode, "
                              "theme: document.documentElement.dataset.theme, "
                              "bg: getComputedStyle(document.body).backgroundColor})")
@@ -395,24 +398,22 @@ def contexts(browser):
         ctx.close()
 
 
-def _open(ctx, base_url: str, name: str):
+def _open(ctx, base_url: str, name: str, typeset):
     page = ctx.new_page()
     page.goto(base_url + name + ".html", wait_until="networkidle")
-    if page.locator(".math").count():
-        page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=20000)
-        page.evaluate("MathJax.startup.promise")
-    page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=30_000)
+    typeset(page)
+    page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=LOAD_TIMEOUT_MS)
     return page
 
 
 @READERS
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("name", PAGES)
-def test_accessibility(contexts, base_url: str, name: str, scheme: str) -> None:
+def test_accessibility(contexts, typeset, base_url: str, name: str, scheme: str) -> None:
     """axe-core finds no serious or critical violation on the page (contrast, text alternatives,
     labels, names of controls, ARIA structure), in light and in dark mode."""
     assert AXE.is_file(), f"{AXE} is missing: run `make assets` (scripts/vendor-assets.sh)"
-    page = _open(contexts(scheme, 1200), base_url, name)
+    page = _open(contexts(scheme, 1200), base_url, name, typeset)
     try:
         page.add_script_tag(path=str(AXE))
         found = page.evaluate("o => axe.run(document, o)", AXE_OPTIONS)
@@ -461,12 +462,12 @@ _LAYOUT_JS = """() => {
 @READERS
 @pytest.mark.parametrize("width", [390, 1280])
 @pytest.mark.parametrize("name", PAGES)
-def test_nothing_cut(contexts, base_url: str, name: str, width: int) -> None:
+def test_nothing_cut(contexts, typeset, base_url: str, name: str, width: int) -> None:
     """At phone (390 px) and laptop (1280 px) width nothing is cut: no content passes the edge of a box
     that clips it (display and inline formulas included: they scroll), inline code wraps, a figure or
     explorer wider than the column says that it scrolls and keeps its caption in view, and at
     1280 px every table fits its column."""
-    page = _open(contexts("light", width), base_url, name)
+    page = _open(contexts("light", width), base_url, name, typeset)
     try:
         got = page.evaluate(_LAYOUT_JS)
         searches = page.evaluate("() => [...document.querySelectorAll('.search-button__button, input[type=search]')]"
@@ -490,10 +491,10 @@ def _tab_to(page, selector: str, limit: int = 800) -> int:
 
 
 @READERS
-def test_explorers_from_the_keyboard(contexts, base_url: str) -> None:
+def test_explorers_from_the_keyboard(contexts, typeset, base_url: str) -> None:
     """With the keyboard alone: Tab reaches an explorer's slider on chapter 3 and the arrow keys
     change its frame; Tab reaches the chapter-5 animation's Play button and Enter plays it."""
-    page = _open(contexts("light", 1200), base_url, "book/ch3_polar")
+    page = _open(contexts("light", 1200), base_url, "book/ch3_polar", typeset)
     try:
         _tab_to(page, "input.pp-explorer-slider")
         state = "() => document.activeElement.closest('.pp-explorer').dataset.key"
@@ -503,7 +504,7 @@ def test_explorers_from_the_keyboard(contexts, base_url: str) -> None:
         assert page.evaluate(state) != before, "the arrow key did not change the explorer's frame"
     finally:
         page.close()
-    page = _open(contexts("light", 1200), base_url, ANIMATION_PAGE)
+    page = _open(contexts("light", 1200), base_url, ANIMATION_PAGE, typeset)
     try:
         _tab_to(page, ".animation button[title='Play']")
         img = page.locator(".animation img").first
