@@ -84,7 +84,7 @@ EXPECTED = {
     "4.7/faster-oscillator": "holds",
     "4.7/higher-inputs": "holds",
     "4.6/faster-than-first": "holds",
-    "4.6/less-oscillating": "fails",
+    "4.6/less-oscillating": "holds",
     "4.7/best": "holds",
     "4.7/pretty-fast": "fails",
     "4.7/natural": "fails",
@@ -186,6 +186,7 @@ def test_windowed_measures():
     assert m.tail_max(T, x, last=2.0) == pytest.approx(np.exp(-8.25 / 2), rel=0.01)  # first crest after t = 8
     assert m.window_max(T, x, 0, 1) == pytest.approx(np.max(np.abs(x[T <= 1])))
     assert m.peak_abs(T, -3 * np.ones_like(T)) == 3.0
+    assert m.tail_amplitude(T, 0.5 + np.sin(2 * np.pi * T), last=2.0) == pytest.approx(1.0, rel=1e-3)  # offset ignored
     with pytest.raises(ValueError, match="contains no sample"):
         m.window_max(T, x, 20, 30)
 
@@ -203,6 +204,7 @@ def test_swing_reversals_and_increase():
     assert m.swing([1.0, 0.5, 0.0]) == 0.0
     assert m.reversals(np.sin(T * np.pi)) == 9
     assert m.reversals([1.0, 1e-4, -1e-4, 1.0]) == 0       # a dip below eps is not a reversal
+    assert m.reversals([1.0, 0.5, -0.2, -1.0, 0.0, 0.3]) == 2 and m.reversals([]) == 0
     assert m.total_increase([3.0, 2.0, 2.5, 1.0, 1.2]) == pytest.approx(0.7)
     assert m.total_increase(np.exp(-T)) == 0.0
 

@@ -104,6 +104,12 @@ def test_ratio_check_fails_on_runs_that_differ(tv_runs):
     assert verdict("4.3/equivalent") == FAILS
 
 
+def test_oscillation_check_fails_with_the_runs_swapped(tv_runs):
+    assert verdict("4.6/less-oscillating") == HOLDS
+    tv_runs({("4.17", "heating"): ftv.run("4.2", "heating"), ("4.2", "heating"): ftv.run("4.17", "heating")})
+    assert verdict("4.6/less-oscillating") == FAILS
+
+
 def test_residual_proof_gives_both_outcomes():
     """The reach bound proves a residual for (4.17) with the oscillator and none for (4.2)."""
     assert ledger._proof("4.17")["bound"] > ledger.RESIDUAL_TOL

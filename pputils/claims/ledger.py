@@ -1150,13 +1150,16 @@ def _c_4_6f():
 
 
 @claim("4.6/less-oscillating", 4, "Figs 4.6-4.7", "section 4.4", "the pronounced oscillating behavior is less evident",
-       "heating function, 60 s: largest pose error over the last 10 s and reversals of v, law (4.17) against (4.2)",
-       "holds if both are smaller under (4.17)")
+       "heating function, 60 s, law (4.17) against (4.2), over the last 10 s: the largest pose error and the swing's "
+       "amplitude (half the peak-to-peak of x); reversals of v shown, not judged: the reference sets their count",
+       "holds if both the error and the amplitude are smaller under (4.17)")
 def _c_4_6o():
     a, b = _tv("4.17", "heating"), _tv("4.2", "heating")
     n = {"last-10-s error (4.17)": m.tail_max(a.t, a.goal_error), "last-10-s error (4.2)": m.tail_max(b.t, b.goal_error),
+         "amplitude of x (4.17)": m.tail_amplitude(a.t, a.x), "amplitude of x (4.2)": m.tail_amplitude(b.t, b.x),
          "reversals (4.17)": m.reversals(a.v), "reversals (4.2)": m.reversals(b.v)}
-    return n, _v(n["last-10-s error (4.17)"] < n["last-10-s error (4.2)"] and n["reversals (4.17)"] < n["reversals (4.2)"]), ""
+    return n, _v(n["last-10-s error (4.17)"] < n["last-10-s error (4.2)"]
+                 and n["amplitude of x (4.17)"] < n["amplitude of x (4.2)"]), ""
 
 
 @claim("4.7/best", 4, "Fig 4.7", "section 4.4", "The unicycle presents the best behavior under ... without the heating function",

@@ -10,19 +10,14 @@ from __future__ import annotations
 import numpy as np
 
 from . import plotting
+from .measures import reversals
 from ..registry import LAWS
 from ..simulation import SimulationError, SimulationResult, simulate
 
-__all__ = ["metrics", "reversals", "compare_all", "comparison_table", "COLUMNS"]
+__all__ = ["metrics", "compare_all", "comparison_table", "COLUMNS"]
 
 COLUMNS = ["law", "reference", "status", "time to goal [s]", "path length [m]", "effort", "peak |v|",
            "peak |omega|", "reversals", "smallest margin"]
-
-
-def reversals(v: np.ndarray, eps: float = 1e-3) -> int:
-    """Number of direction reversals: sign changes of v, ignoring the samples with |v| <= eps."""
-    s = np.sign(v[np.abs(v) > eps])
-    return int(np.count_nonzero(s[1:] != s[:-1])) if s.size else 0
 
 
 def metrics(res: SimulationResult, tol: float = 0.01) -> dict:

@@ -70,6 +70,12 @@ def tail_max(t, x, last: float = 10.0) -> float:
     return window_max(t, x, float(t[-1]) - last, None)
 
 
+def tail_amplitude(t, x, last: float = 10.0) -> float:
+    """Half the peak-to-peak of ``x`` over the last ``last`` seconds: how far a swing reaches either way."""
+    t = np.asarray(t, dtype=float)
+    return float(np.ptp(window(t, x, float(t[-1]) - last, None)[1])) / 2
+
+
 def time_inside(t, x, band: float, start: float | None = None, end: float | None = None) -> float:
     """Total time within [start, end] during which |x| < band (sample-and-hold on the grid)."""
     tw, xw = window(t, x, start, end)
