@@ -27,7 +27,7 @@ fi
 # four processes, one per group (pytest-xdist --dist loadgroup): the site checks, the reader checks
 # (axe-core, layout, keyboard), and the JupyterLab tests in two halves, each half with its own JupyterLab;
 # each waits on its browser or kernel much of the time
-suite="$bin/pytest -p no:cacheprovider -q -n 4 --dist loadgroup tests/browser/site_checks.py tests/browser/live_lab.py $*"
+suite="$bin/pytest -p no:cacheprovider -q -n 4 --dist loadgroup --durations=15 tests/browser/site_checks.py tests/browser/live_lab.py $*"
 if command -v ip >/dev/null && unshare -n true 2>/dev/null; then
   unshare -n sh -c "ip link set lo up && $suite"
 else

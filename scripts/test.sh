@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=.venv/bin
 export PYTHONHASHSEED=0   # same example order in every pytest-xdist worker
-unit=("$bin/pytest" -q -n 2 --dist worksteal tests)   # unit tests and doctests, on 2 processes
+unit=("$bin/pytest" -q -n 2 --dist worksteal --durations=15 tests)   # unit tests and doctests, on 2 processes; the 15 slowest listed
 
 t0=$(date +%s)
 times=()
