@@ -255,11 +255,18 @@ def test_stored_search_point_recomputes(key, index):
     stored = STORED[key][index]
     fresh = search.run_point(s, {k: stored[k] for k in s.grid})
     assert fresh["ok"] == stored["ok"] and fresh["broken"] == stored["broken"]
-    for name in ("time_to_goal", "tail"):
+    for name in ("time_to_goal", "tail", "peak_v", "peak_omega"):
         if stored[name] is None:
             assert fresh[name] is None
         else:
             assert fresh[name] == pytest.approx(stored[name], rel=1e-6, abs=1e-9)
+
+
+def test_search_table_gives_the_inputs_a_setting_needs():
+    """Fig 5.6's best setting is shown with its peak inputs beside those of the figure's own settings."""
+    row = search.summary_rows(keys=["5.6"])[0]
+    best = search._best(STORED["5.6"])
+    assert f"best: |v| {best['peak_v']:.3g} m/s" in row["peak inputs"] and "the figure's settings: |v| " in row["peak inputs"]
 
 
 # ----------------------------------------------------------------------------- prose numbers and tables

@@ -22,6 +22,7 @@ from typing import Callable
 import numpy as np
 
 from ..figures import measures as m
+from . import search
 
 __all__ = ["Claim", "Verdict", "CLAIMS", "HOLDS", "FAILS", "QUALIFIED", "VERDICTS", "evaluate", "evaluate_all", "claims_of"]
 
@@ -1183,7 +1184,8 @@ def _c_4_7p():
     r, proof = _tv("4.17", "oscillator"), _proof("4.17")
     t = ttg(r)
     return {"time to goal [s]": t, "proven lateral error for all time [m]": proof["bound"]}, \
-        (FAILS if proof["bound"] > RESIDUAL_TOL else _v(t is not None and t <= 10)), _proof_note("4.17", proof)
+        (FAILS if proof["bound"] > RESIDUAL_TOL else _v(t is not None and t <= 10)), \
+        "; ".join(filter(None, (_proof_note("4.17", proof), search.note("4.7"))))
 
 
 @claim("4.7/natural", 4, "Fig 4.7", "section 4.4", "it is not affected by high oscillations, the achieved movement is quite natural",
@@ -1215,7 +1217,7 @@ def _c_4_10c():
     t, tail = ttg(r), m.tail_max(r.t, r.goal_error)
     return {"time to goal [s]": t, "max error last 10 s": tail, "proven lateral error for all time [m]": proof["bound"]}, \
         (FAILS if proof["bound"] > RESIDUAL_TOL else HOLDS if t is not None else QUALIFIED if tail < 0.1 else FAILS), \
-        _proof_note("4.20", proof)
+        "; ".join(filter(None, (_proof_note("4.20", proof), search.note("4.10"))))
 
 
 @claim("4.9/inputs-vanish", 4, "Figs 4.9-4.10", "section 4.4.1", "the control inputs vanish and are bounded",
@@ -1318,7 +1320,7 @@ def _c_4_12s():
         settled = settled or t is not None
         best = min(best, tail)
     return n, (HOLDS if settled else QUALIFIED if best < 0.05 else FAILS), \
-        "no run settles: see the settings search of Figs 4.12-4.13" if not settled else ""
+        f"no run settles; {search.note('4.12')}; {search.note('4.13')}" if not settled else ""
 
 
 @claim("4.12/inputs", 4, "Figs 4.12-4.13", "section 4.4.2", "controller inputs are initially high, and then they vanish remaining bounded",
@@ -1530,7 +1532,7 @@ def _c_5_6():
     return {"(3.16) time to goal [s]": t["3.16"], "fastest other [s]": min(others) if others else None,
             "(3.16) position arrival [s]": pos["3.16"], "(3.16) final |θ| [rad]": abs(float(logs["3.16"].theta[-1]))}, \
         (HOLDS if ok else QUALIFIED if pos_first else FAILS), \
-        ("the position arrives first, but the heading does not settle: see the settings search" if not ok and pos_first else "")
+        (f"the position arrives first, but the heading does not settle; {search.note('5.6')}" if not ok and pos_first else "")
 
 
 @claim("5.x/bounds", 5, "Figs 5.4-5.6", "section 5.2", "guarantees prescribed performance on the radial coordinate",

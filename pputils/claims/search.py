@@ -25,7 +25,7 @@ import numpy as np
 from ..data import FOLDER
 from ..figures import measures as m
 
-__all__ = ["Search", "SEARCHES", "run_point", "run_search", "run_all", "load", "DATA", "summary_rows", "table"]
+__all__ = ["Search", "SEARCHES", "run_point", "run_search", "run_all", "load", "DATA", "summary_rows", "table", "note"]
 
 #: where the precomputed results live: the book's data folder (:data:`pputils.data.FOLDER`), never the cwd
 DATA = str(FOLDER / "settings_search.json")
@@ -46,6 +46,7 @@ class Search:
     law: str | None = None
     reference: str | None = None
     fixed: dict = field(default_factory=dict)
+    thesis: dict = field(default_factory=dict)   # the point of the figure itself (its settings), beside the grid
 
     def points(self) -> list[dict]:
         names = list(self.grid)
@@ -65,13 +66,15 @@ SEARCHES: dict[str, Search] = {s.key: s for s in (
     Search("5.6", "Fig 5.6", "law (3.16) in turtlesim arrives with its heading off: the decay rates of the bounds "
            "on r and on gamma at the chapter-5 distance (the thesis gives them for chapter 3 only), printed or "
            "corrected law, 15 s", {"law": ("3.16", "3.16c"), "l_r": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
-                                    "l_g": (1.0, 2.0, 4.0, 8.0)}, "turtle", fixed={"t_final": 15.0}),
+                                    "l_g": (1.0, 2.0, 4.0, 8.0)}, "turtle", fixed={"t_final": 15.0},
+           thesis={"law": "3.16"}),
 )}
 
 
 def run_point(search: "Search | str", point: dict) -> dict:
     """Run one grid point; returns the point with ``time_to_goal``, ``tail`` (largest pose error over the
-    last 10 s), ``broken`` (a bound crossed or the run infeasible: the reason), ``ok`` (the criterion)
+    last 10 s), ``broken`` (a bound crossed or the run infeasible: the reason), ``ok`` (the criterion),
+    ``peak_v``, ``peak_omega`` (largest |v| in m/s and |omega| in rad/s: what the setting asks of the robot)
     and, with the oscillator, ``residual``: the lateral error the run proves for all later time (m)."""
     s = SEARCHES[search] if isinstance(search, str) else search
     p = {**s.fixed, **point}
@@ -81,7 +84,7 @@ def run_point(search: "Search | str", point: dict) -> dict:
             from ..figures import ros
             law = p.pop("law")
             log = ros.turtle_run(law, **p)
-            t, err = log.t, log.error()
+            t, err, v, w = log.t, log.error(), log.v, log.omega
             if log.bound_break is not None:
                 broken = f"{log.bound_break[1]} bound at {log.bound_break[0]:.2f} s"
         else:
@@ -90,7 +93,7 @@ def run_point(search: "Search | str", point: dict) -> dict:
             settings = p.pop("settings", None)
             base = dict(TEXT_SETTINGS_4_23[s.reference]) if settings == "text" else {}
             res = ftv.run(s.law, s.reference, **{**base, **p})
-            t, err = res.t, res.goal_error
+            t, err, v, w = res.t, res.goal_error, res.v, res.omega
             if s.reference == "oscillator":  # what the run proves for every later time (pputils.verification.reach)
                 from ..verification.reach import residual
                 extra["residual"] = residual(res)["bound"]
@@ -99,7 +102,8 @@ def run_point(search: "Search | str", point: dict) -> dict:
     ttg = m.settling_time(t, err, m.GOAL_TOL)
     tail = m.tail_max(t, err)
     return {**point, "time_to_goal": ttg, "tail": float(tail), "broken": broken,
-            "ok": bool(ttg is not None and not broken), **extra}
+            "ok": bool(ttg is not None and not broken), "peak_v": float(np.max(np.abs(v))),
+            "peak_omega": float(np.max(np.abs(w))), **extra}
 
 
 def run_search(search: "Search | str") -> list[dict]:
@@ -127,13 +131,18 @@ def _best(rows: list[dict]) -> dict | None:
 
 
 def _point_text(r: dict) -> str:
-    keys = [k for k in r if k not in ("time_to_goal", "tail", "broken", "ok", "residual")]
+    keys = [k for k in r if k not in ("time_to_goal", "tail", "broken", "ok", "residual", "peak_v", "peak_omega")]
     return ", ".join(f"{k} = {r[k]:g}" if isinstance(r[k], float) else f"{k} = {r[k]}" for k in keys)
+
+
+def _peaks(r: dict) -> str:
+    return f"|v| {r['peak_v']:.3g} m/s, |omega| {r['peak_omega']:.3g} rad/s"
 
 
 def summary_rows(results: dict | None = None, keys=None) -> list[dict]:
     """One row per search (or per search in ``keys``): range, number of points, how many reproduce the
-    thesis, the best point."""
+    thesis, the best point, and the peak inputs of the best point beside those of the figure's own
+    settings (run here: a few runs), so that a setting that needs far larger inputs shows it."""
     results = load() if results is None else results
     rows = []
     for key, s in SEARCHES.items():
@@ -150,9 +159,23 @@ def summary_rows(results: dict | None = None, keys=None) -> list[dict]:
             outcome = f"settles at {best['time_to_goal']:.1f} s with {_point_text(best)}"
         else:
             outcome = f"none settles; smallest last-10-s error {best['tail']:.3g} at {_point_text(best)}"
+        own = run_point(s, dict(s.thesis))
+        peaks = "" if best is None else f"best: {_peaks(best)}; the figure's settings: {_peaks(own)}"
         rows.append({"figure": s.figure, "what is searched": s.description, "range": grid,
-                     "points": str(len(pts)), "reproduce": str(len(good)), "best": outcome})
+                     "points": str(len(pts)), "reproduce": str(len(good)), "best": outcome, "peak inputs": peaks})
     return rows
+
+
+def note(key: str, results: dict | None = None) -> str:
+    """One sentence for the ledger: how many settings of the search ``key`` reproduce the figure, and what
+    the fastest of them asks of the robot (peak inputs)."""
+    pts = (load() if results is None else results)[key]
+    good = [r for r in pts if r["ok"]]
+    head = f"settings search of {SEARCHES[key].figure}: {len(good)} of {len(pts)} settings settle"
+    if not good:
+        return head
+    best = min(good, key=lambda r: r["time_to_goal"])
+    return f"{head}, the fastest ({_point_text(best)}) in {best['time_to_goal']:.1f} s with peak {_peaks(best)}"
 
 
 def table(results: dict | None = None, keys=None):
