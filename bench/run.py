@@ -265,7 +265,9 @@ def bench_build() -> dict:
     subprocess.run(["rm", "-rf", str(ROOT / "_build")], check=False)
     out = {"book": _make("book", 1800)}
     t0 = time.perf_counter()
-    proc = subprocess.run([str(venv / "pytest"), "-p", "no:cacheprovider", "-q", "--nbval", "--nbval-current-env", "book"],
+    # what the test command runs after the build: the build's executed copies against the saved outputs
+    proc = subprocess.run([str(venv / "pytest"), "-p", "no:cacheprovider", "-q", "--nbval-saved-run",
+                           str(ROOT / "_build" / "jupyter_execute"), "book"],
                           cwd=ROOT, capture_output=True, text=True, timeout=1800)
     out["nbval"] = {"s": time.perf_counter() - t0, "ok": proc.returncode in (0, 5), "tail": proc.stdout[-400:]}
     return out
