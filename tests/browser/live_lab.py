@@ -326,8 +326,9 @@ def _move_first_control(page, cell) -> str | None:
         old = readout.inner_text()
         control.focus()
         page.keyboard.press("ArrowRight")
-        page.wait_for_timeout(200)
-        if readout.inner_text() == old:   # at the end of its range
+        try:   # the readout follows the key at once, or within seconds on a loaded machine
+            page.wait_for_function("([r, old]) => r.innerText !== old", arg=[readout.element_handle(), old], timeout=5000)
+        except Exception:   # at the end of its range
             page.keyboard.press("ArrowLeft")
         what = f"slider {old} -> {readout.inner_text()}"
     try:

@@ -255,9 +255,20 @@ def test_turtle_animation_plays(pages, name: str) -> None:
     anim.locator("button[title='First frame']").click()
     first = img.get_attribute("src")
     anim.locator("button[title='Play']").click()
-    page.wait_for_timeout(1500)
-    assert img.get_attribute("src") != first, "the animation did not advance after Play"
+    _advances(page, img, first, "the animation did not advance after Play")
     anim.locator("button[title='Pause']").click()
+
+
+def _advances(page, img, first: str, message: str) -> None:
+    """Wait (up to LOAD_TIMEOUT_MS: a loaded machine delays the player's timer) until ``img`` shows
+    another frame than ``first``."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        page.wait_for_function("([i, f]) => i.getAttribute('src') !== f", arg=[img.element_handle(), first],
+                               timeout=LOAD_TIMEOUT_MS)
+    except PlaywrightTimeout:
+        raise AssertionError(f"{message} within {LOAD_TIMEOUT_MS // 1000} s") from None
 
 
 #: Hosts the launch buttons point at; with no repository set in _config.yml no page may link them.
@@ -510,7 +521,6 @@ def test_explorers_from_the_keyboard(contexts, typeset, base_url: str) -> None:
         img = page.locator(".animation img").first
         first = img.get_attribute("src")
         page.keyboard.press("Enter")
-        page.wait_for_timeout(1500)
-        assert img.get_attribute("src") != first, "Enter on Play did not advance the animation"
+        _advances(page, img, first, "Enter on Play did not advance the animation")
     finally:
         page.close()
