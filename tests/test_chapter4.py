@@ -65,7 +65,6 @@ def test_tuning_cost_penalises_effort_and_infeasible_runs():
     assert tuning.cost("4.17", "oscillator", kd=5.0, kn2=1.0) == float("inf")   # kd >= 2 sqrt(kn2)
 
 
-
 def test_metrics_of_one_run():
     res = figures_tv.run("4.17", "oscillator")
     m = compare.metrics(res)

@@ -174,7 +174,7 @@ def note(key: str, results: dict | None = None) -> str:
     head = f"settings search of {SEARCHES[key].figure}: {len(good)} of {len(pts)} settings settle"
     if not good:
         return head
-    best = min(good, key=lambda r: r["time_to_goal"])
+    best = _best(pts)   # the fastest that settles
     return f"{head}, the fastest ({_point_text(best)}) in {best['time_to_goal']:.1f} s with peak {_peaks(best)}"
 
 
