@@ -25,9 +25,11 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "-
          "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"]
 #: jupyter-book 1 declares sphinx-thebe's THEBE_JS_URL twice on every page: harmless, and not ours
 KNOWN_ERRORS = {"Identifier 'THEBE_JS_URL' has already been declared"}
-#: How long a page may take to start MathJax and typeset. Not a speed check: on 2 loaded cores (the
-#: browser suite beside the unit tests) a CI machine once needed more than 20 s for chapter 3.
-MATH_TIMEOUT_MS = 120_000
+#: The longest any page action may wait (loading, MathJax, a screenshot, a click), for every page
+#: the ``browser`` fixture opens; Playwright's default is 30 s. Not a speed check: on 2 loaded cores
+#: (the browser suite beside the unit tests) CI once needed more than 20 s to start MathJax on
+#: chapter 3 and more than 30 s for the full-page screenshot of chapter 4.
+WAIT_MS = 120_000
 
 
 def _typeset(page) -> None:
@@ -41,13 +43,12 @@ def _typeset(page) -> None:
     if not page.locator(".math").count():
         return
     try:
-        page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise",
-                               timeout=MATH_TIMEOUT_MS)
+        page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise")
     except PlaywrightTimeout:
         seen = page.evaluate("""() => ({state: document.readyState,
             mathjax: performance.getEntriesByType('resource').filter(e => e.name.includes('mathjax'))
                      .map(e => [e.name, Math.round(e.responseEnd), e.transferSize])})""")
-        raise AssertionError(f"MathJax did not start within {MATH_TIMEOUT_MS // 1000} s on {page.url}: "
+        raise AssertionError(f"MathJax did not start within {WAIT_MS // 1000} s on {page.url}: "
                              f"document {seen['state']}, MathJax resources (url, ms, bytes) {seen['mathjax']}") from None
     page.evaluate("MathJax.startup.promise")
 
@@ -93,9 +94,29 @@ def base_url() -> Iterator[str]:
     server.shutdown()
 
 
+class _Patient:
+    """A Playwright browser whose pages and contexts wait up to ``WAIT_MS`` for any action."""
+
+    def __init__(self, browser) -> None:
+        self._browser = browser
+
+    def new_page(self, **kw):
+        page = self._browser.new_page(**kw)
+        page.set_default_timeout(WAIT_MS)
+        return page
+
+    def new_context(self, **kw):
+        ctx = self._browser.new_context(**kw)
+        ctx.set_default_timeout(WAIT_MS)
+        return ctx
+
+    def __getattr__(self, name: str):
+        return getattr(self._browser, name)
+
+
 @pytest.fixture(scope="session")
 def browser():
-    """Debian's chromium driven by Playwright (never a downloaded browser)."""
+    """Debian's chromium driven by Playwright (never a downloaded browser); see ``_Patient``."""
     from playwright.sync_api import sync_playwright
 
     exe = shutil.which("chromium")
@@ -104,7 +125,7 @@ def browser():
                     returncode=2)
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=exe, args=FLAGS)
-        yield b
+        yield _Patient(b)
         b.close()
 
 

@@ -42,9 +42,6 @@ PENDING: dict[str, set[str]] = {}
 MAX_PAGE_BYTES = 4_000_000
 #: Largest total after a full-page screenshot has loaded every lazy image too.
 MAX_PAGE_BYTES_SCROLLED = 10_000_000
-#: Longest wait for something a page does as it loads (an image, the theme): a loaded 2-core
-#: machine, not a speed check (as conftest.MATH_TIMEOUT_MS).
-LOAD_TIMEOUT_MS = 120_000
 
 
 def toc_pages(toc: Path = TOC) -> list[str]:
@@ -219,7 +216,7 @@ def test_explorer_frames_are_crisp(pages, name: str) -> None:
         return
     img = ex.locator("img.pp-explorer-frame")
     img.scroll_into_view_if_needed()
-    page.wait_for_function("i => i.complete && i.naturalWidth > 0", arg=img.element_handle(), timeout=LOAD_TIMEOUT_MS)
+    page.wait_for_function("i => i.complete && i.naturalWidth > 0", arg=img.element_handle())
     natural, shown = img.evaluate("i => [i.naturalWidth, i.getBoundingClientRect().width]")
     assert natural >= 1.9 * shown, f"frame {natural} px wide shown at {shown:.0f} CSS px"
 
@@ -260,15 +257,14 @@ def test_turtle_animation_plays(pages, name: str) -> None:
 
 
 def _advances(page, img, first: str, message: str) -> None:
-    """Wait (up to LOAD_TIMEOUT_MS: a loaded machine delays the player's timer) until ``img`` shows
+    """Wait (up to conftest.WAIT_MS: a loaded machine delays the player's timer) until ``img`` shows
     another frame than ``first``."""
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
     try:
-        page.wait_for_function("([i, f]) => i.getAttribute('src') !== f", arg=[img.element_handle(), first],
-                               timeout=LOAD_TIMEOUT_MS)
+        page.wait_for_function("([i, f]) => i.getAttribute('src') !== f", arg=[img.element_handle(), first])
     except PlaywrightTimeout:
-        raise AssertionError(f"{message} within {LOAD_TIMEOUT_MS // 1000} s") from None
+        raise AssertionError(f"{message} within the suite's longest wait (conftest.WAIT_MS)") from None
 
 
 #: Hosts the launch buttons point at; with no repository set in _config.yml no page may link them.
@@ -339,7 +335,7 @@ def test_dark_mode(base_url: str, browser) -> None:
     try:
         page.goto(base_url + DARK_PAGE + ".html", wait_until="networkidle")
         # the theme's script resolves "auto" to the system's scheme once the page has loaded
-        page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=LOAD_TIMEOUT_MS)
+        page.wait_for_function("document.documentElement.dataset.theme !== 'auto'")
         html = page.evaluate("() => ({mode: document.documentElement.dataset.mode, "
                              "theme: document.documentElement.dataset.theme, "
                              "bg: getComputedStyle(document.body).backgroundColor})")
@@ -413,7 +409,7 @@ def _open(ctx, base_url: str, name: str, typeset):
     page = ctx.new_page()
     page.goto(base_url + name + ".html", wait_until="networkidle")
     typeset(page)
-    page.wait_for_function("document.documentElement.dataset.theme !== 'auto'", timeout=LOAD_TIMEOUT_MS)
+    page.wait_for_function("document.documentElement.dataset.theme !== 'auto'")
     return page
 
 
