@@ -111,8 +111,10 @@ def bench_widget(repeats: int) -> dict:
     """One slider change of the Fig. 3.10 live explorer: the new in-place path beside the old one.
 
     new       ``widgets.explore(fig_3_10, ...)``, one ``k2`` slider change: simulate, update the
-              kept figure's artists, render its PNG into the ``ipywidgets.Image`` (what the
-              kernel does; sending the bytes to the browser is not included).
+              kept figure's artists, draw them on its kept frame (the views hold), render its PNG
+              into the ``ipywidgets.Image`` (what the kernel does; sending the bytes to the browser
+              is not included).
+    new_full  the same change when a view must change: the whole kept figure is drawn.
     old       what the explorer did before: a new ``fig_3_10`` figure and its PNG as the inline
               backend renders it (``savefig``, tight box, 90 dpi).
     old_draw  the previous benchmark's definition: a new figure + ``canvas.draw()`` (no PNG).
@@ -150,9 +152,13 @@ def bench_widget(repeats: int) -> dict:
         slider.value = value()
         assert box.children[2].value[:4] == b"\x89PNG"
 
+    def new_full():   # a move after which a view must change: the whole figure is drawn (no blit)
+        box.figure_state["fig"]._pp_frame = None
+        new()
+
     out = {"what": "Fig. 3.10 live explorer, one k2 slider change: simulate 3.16 + update the kept figure "
                    "in place + PNG (new) / new figure + PNG (old)"}
-    for name, fn in (("old_draw", old_draw), ("old", old), ("new", new)):
+    for name, fn in (("old_draw", old_draw), ("old", old), ("new", new), ("new_full", new_full)):
         fn()  # warm-up: imports, fonts, first layout
         sec, _ = median_time(fn, repeats)
         out[f"{name}_ms"], out[f"{name}_cpu_ms"] = 1e3 * sec, 1e3 * accuracy.LAST_CPU[0]
@@ -296,6 +302,8 @@ def markdown(report: dict) -> str:
     if w:
         lines += ["", f"Widget update ({w['what']}): {_f(w['ms'])} ms, CPU {_f(w.get('cpu_ms'))} ms "
                       f"(target {TARGETS['widget_ms']:g} ms)"
+                  + (f"; when a view must change (the whole figure drawn) {_f(w['new_full_ms'])} ms"
+                     if "new_full_ms" in w else "")
                   + (f"; old path {_f(w['old_ms'])} ms (CPU {_f(w.get('old_cpu_ms'))} ms), "
                      f"new figure + draw only {_f(w['old_draw_ms'])} ms." if "old_ms" in w else ".")
                   + (f" In a real kernel (a client's slider change to the new PNG's message): "

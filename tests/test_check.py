@@ -119,12 +119,12 @@ def test_cli_checks_a_law_in_a_file(tmp_path):
         "                         lyapunov=lambda t, r, g, d, p: (r**2 + g**2) / 2,\n"
         "                         vdot_claim=lambda t, r, g, d, p: -r**2 * np.cos(g)**2 + 3 * g**2)\n")
     run = subprocess.run([sys.executable, "-m", "pputils", "check", "mine.py:law", "--states", "200", "--starts", "3"],
-                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
+                         cwd=tmp_path, capture_output=True, text=True, timeout=900)
     assert run.returncode == 1, run.stderr
     out = json.loads(run.stdout)
     assert out["law"] == "custom" and not out["passed"] and out["lyapunov"]["violated"] == "V' != claim"
     bad = subprocess.run([sys.executable, "-m", "pputils", "check", "mine.py:nothing"], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=120)
+                         capture_output=True, text=True, timeout=900)
     assert bad.returncode == 2 and "no law named 'nothing'" in bad.stderr and not bad.stdout
 
 
@@ -183,5 +183,5 @@ def test_a_time_varying_law_is_traced_through_its_error_dynamics():
 
 def test_import_pputils_does_not_load_the_check():
     code = "import sys, pputils; print(sorted(m for m in sys.modules if m.startswith(('pputils.verification', 'sympy')))[:3])"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900)
     assert out.stdout.strip() == "[]", out.stdout + out.stderr

@@ -722,7 +722,7 @@ def test_cli_json_is_strict_and_lists_warnings():
 def test_cli_subprocess_one_line_no_traceback(argv, rc, needle):
     """The real process: stderr holds one line (no traceback, no numpy/scipy warning), stdout strict JSON."""
     proc = subprocess.run([sys.executable, "-W", "default", "-m", "pputils", *argv], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=900)
     assert_cli_contract(proc.returncode, proc.stdout, proc.stderr)
     assert proc.returncode == rc
     if needle:

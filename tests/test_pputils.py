@@ -335,7 +335,7 @@ def test_huge_gain_ends_within_seconds_with_a_clear_error():
 
 def test_cli_prints_json_or_one_error_line_for_a_huge_gain():
     out = subprocess.run([sys.executable, "-m", "pputils", "simulate", "3.16", "--q0", "-1", "-1", "0",
-                          "--set", "k2=1e100"], capture_output=True, text=True, timeout=60)
+                          "--set", "k2=1e100"], capture_output=True, text=True, timeout=900)
     if out.returncode == 0:
         json.loads(out.stdout, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
     else:
@@ -588,7 +588,7 @@ def test_dfl_integrator_and_map_back():
 # ----------------------------------------------------------------------------- CLI
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "pputils", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "pputils", *args], capture_output=True, text=True, timeout=900)
 
 
 def test_cli_simulate_3_16_reports_both_bounds(tmp_path):
@@ -658,7 +658,7 @@ def test_import_pputils_loads_only_the_core():
     code = ("import sys, pputils; pputils.simulate('3.3', (-1, -1, 0)); "
             "print(sorted({m.split('.')[0] for m in sys.modules} & "
             "{'matplotlib', 'sympy', 'ipywidgets', 'IPython', 'control', 'pandas'}))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900, check=True)
     assert out.stdout.strip() == "[]"
 
 

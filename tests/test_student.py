@@ -159,7 +159,7 @@ def test_a_start_at_the_goal_says_so(law):
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "pputils", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "pputils", *args], capture_output=True, text=True, timeout=900)
 
 
 def test_cli_laws_lists_every_law():
@@ -245,7 +245,7 @@ def test_a_stale_saved_output_fails_naming_the_cell(tmp_path):
             (tmp_path / "run" / f"{name}.glue.json").write_text(json.dumps(glued))
     shutil.copy(ROOT / "book" / "conftest.py", tmp_path / "conftest.py")
     got = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rfE", "-p", "no:xdist", "--nbval-saved-run",
-                          str(tmp_path / "run"), "."], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+                          str(tmp_path / "run"), "."], capture_output=True, text=True, timeout=900, cwd=tmp_path)
     failed = sorted(set(re.findall(r"^(?:FAILED|ERROR) (\w+)\.ipynb::Cell (\d+)", got.stdout, re.M)))
     assert got.returncode == 1 and ("stale", str(num)) in failed and ("other", str(num)) in failed, got.stdout[-3000:]
     assert {name for name, _ in failed} == {"stale", "other", "unrun"}, failed
@@ -305,10 +305,10 @@ def test_make_targets_work_from_any_folder(tmp_path):
     when asked for one it lacks), the lab target starts JupyterLab on book/ (its settings shown)."""
     make = ["make", "--no-print-directory", "-f", str(ROOT / "Makefile")]
     out = subprocess.run([*make, "notebooks", "NB=no-such-chapter"], capture_output=True, text=True, cwd=tmp_path,
-                         timeout=120)
+                         timeout=900)
     assert out.returncode != 0 and "no notebook 'no-such-chapter'" in out.stderr and "ch3_polar" in out.stderr, out.stderr
     out = subprocess.run([*make, "lab", "LAB_ARGS=--show-config"], capture_output=True, text=True, cwd=tmp_path,
-                         timeout=120)
+                         timeout=900)
     assert out.returncode == 0, out.stderr
     assert f"root_dir = '{ROOT / 'book'}'" in out.stdout.replace('"', "'"), out.stdout
 

@@ -140,6 +140,44 @@ def test_live_explorer_updates_fig_3_10_in_place():
         assert len(a) == len(b) and all((x == y).all() for x, y in zip(a, b))
 
 
+def test_live_update_draws_only_the_data_while_the_views_hold():
+    import numpy as np
+
+    from pputils import figures
+    from pputils.figures import plotting
+
+    fig = plotting.detach(figures.fig_3_10())
+    plotting.freeze_layout(fig, widgets.LIVE_DPI)
+
+    def move(**values):
+        before = plotting.views(fig)
+        fig.pputils_update(**values)
+        return plotting.draw_live(fig, before), before
+
+    assert move(k2=20.5)[0] == "full"                 # the first move draws the frame it keeps
+    how, before = move(k2=21.0)
+    assert how == "blit" and plotting.views(fig) == before
+    blit = np.asarray(fig.canvas.buffer_rgba()).copy()
+    fig.canvas.draw()
+    rows, cols = np.nonzero((blit != np.asarray(fig.canvas.buffer_rgba())).any(axis=2))
+    x, y = cols + 0.5, fig.canvas.get_width_height()[1] - rows - 0.5     # display coordinates
+
+    def on_edge(b, d=2.0):
+        inside_x, inside_y = (b.x0 - d <= x) & (x <= b.x1 + d), (b.y0 - d <= y) & (y <= b.y1 + d)
+        return (inside_y & ((abs(x - b.x0) <= d) | (abs(x - b.x1) <= d))) | \
+               (inside_x & ((abs(y - b.y0) <= d) | (abs(y - b.y1) <= d)))
+    edge = np.zeros(x.shape, bool)
+    for ax in fig.axes:
+        edge |= on_edge(ax.bbox)
+    assert edge.all(), f"{(~edge).sum()} pixels of the blit differ from a full draw off the axes' edges"
+    inputs = fig.axes[1]
+    lo, hi = inputs.get_ylim()                        # a kept view marks what leaves it, and only that
+    out = {ln for ln in inputs.get_lines() if getattr(ln, "pputils_name", None) and not lo <= np.nanmin(ln.get_ydata()) <= np.nanmax(ln.get_ydata()) <= hi}
+    assert {c[0] for c in getattr(inputs, "pputils_clipped", [])} == out
+    how, before = move(k2=1.0)                        # a longer run: the time axis must grow
+    assert how == "full" and plotting.views(fig)[0][0][1] > before[0][0][1]
+
+
 def test_live_explorer_hides_the_stale_figure_on_error():
     from pputils import figures
 

@@ -155,12 +155,8 @@ def robust_ylim(ax, lines=None, *, unit: str | None = None):
     :func:`_clip_marks`); otherwise the full range is kept. Returns the list of clipped
     ``(line, t, value)``.
     """
-    for old in getattr(ax, "_pp_clip_artists", []):
-        old.remove()
-    ax._pp_clip_artists = []
-    _title_pad(ax, 0.0)
-    lines = [ln for ln in (lines if lines is not None else ax.get_lines()) if ln.get_gid() not in ("pp-guide", "pp-clip",
-             "pp-stop", "pp-stopline") and len(np.atleast_1d(ln.get_ydata())) > 2]
+    _unmark(ax)
+    lines = _curves(ax, lines)
     if not lines:
         return []
     ys = [np.asarray(ln.get_ydata(), float) for ln in lines]
@@ -174,10 +170,30 @@ def robust_ylim(ax, lines=None, *, unit: str | None = None):
     span = max(qhi - qlo, 1e-9)
     if hi - lo <= SPIKE_RATIO * span:
         return []
-    bottom, top = qlo - 0.15 * span, qhi + 0.15 * span
-    ax.set_ylim(bottom, top)
+    ax.set_ylim(qlo - 0.15 * span, qhi + 0.15 * span)
+    return mark_clipped(ax, lines, unit)
+
+
+def _unmark(ax) -> None:
+    for old in getattr(ax, "_pp_clip_artists", []):
+        old.remove()
+    ax._pp_clip_artists = []
+    _title_pad(ax, 0.0)
+
+
+def _curves(ax, lines=None) -> list:   # the data curves of a time panel (no marks, guides, ends)
+    return [ln for ln in (lines if lines is not None else ax.get_lines()) if ln.get_gid() not in ("pp-guide", "pp-clip",
+            "pp-stop", "pp-stopline") and len(np.atleast_1d(ln.get_ydata())) > 2]
+
+
+def mark_clipped(ax, lines=None, unit: str | None = None) -> list:
+    """Mark the peaks of ``lines`` (default: the panel's curves) outside the y view of ``ax``
+    (:func:`_clip_marks`); returns them as ``(line, t, value)``. A live explorer's held view
+    (:func:`draw_live`) is marked again."""
+    _unmark(ax)
+    bottom, top = ax.get_ylim()
     clipped = []
-    for ln, y in zip(lines, ys):
+    for ln, y in ((ln, np.asarray(ln.get_ydata(), float)) for ln in _curves(ax, lines)):
         x = np.asarray(ln.get_xdata(), float)
         for edge, pick, top_edge in ((top, np.nanargmax, True), (bottom, np.nanargmin, False)):
             i = int(pick(y))
@@ -995,6 +1011,79 @@ def live(fig, update) -> "plt.Figure":
     """
     fig.pputils_update = update
     return fig
+
+
+#: a kept figure's axes keep their view while the new data fits inside it and spans at least this
+#: share of it, in x and in y (:func:`draw_live`)
+HOLD_SHARE = 0.6
+
+
+def views(fig) -> list:
+    """The (x, y) limits of each axes of ``fig`` as drawn (equal-aspect boxes adjusted)."""
+    for ax in fig.axes:
+        ax.apply_aspect()
+    return [(ax.get_xlim(), ax.get_ylim()) for ax in fig.axes]
+
+
+def _view(axis, old: tuple, new: tuple) -> tuple:
+    """``old`` while ``new`` fits in it and spans :data:`HOLD_SHARE` of it; else ``new`` widened
+    to the next half tick step at both ends (so that a view that grows does not grow at every move)."""
+    (a0, a1), (b0, b1) = sorted(old), sorted(new)
+    if a0 <= b0 and b1 <= a1 and b1 - b0 >= HOLD_SHARE * (a1 - a0):
+        return old
+    ticks = axis.get_major_locator().tick_values(b0, b1)
+    half = 0.5 * float(ticks[1] - ticks[0]) if len(ticks) > 1 and axis.get_scale() == "linear" else 0.0
+    if not half > 0:
+        return new
+    lo, hi = half * math.floor(b0 / half), half * math.ceil(b1 / half)
+    return (lo, hi) if new[0] <= new[1] else (hi, lo)
+
+
+def _frame_parts(ax) -> set:
+    """What of ``ax`` changes only with its view, box, legend or titles: those, the background,
+    spines, ticks and their labels."""
+    return {ax.patch, ax.xaxis, ax.yaxis, ax.get_legend(), *ax.spines.values(), ax.title, ax._left_title, ax._right_title}
+
+
+def draw_live(fig, before: list | None = None) -> str:
+    """Draw the kept figure of a live explorer after ``fig.pputils_update``; returns "blit" or "full".
+
+    ``before`` (:func:`views` before the update): each axes keeps that view while its new data
+    fits inside it and spans at least :data:`HOLD_SHARE` of it, and grows to half tick steps
+    when it must grow; a clipped-spike panel (:func:`robust_ylim`) is marked again in the view
+    kept. When no view, axes box, legend or title changed, the frame of the last full draw (axes
+    backgrounds, spines, ticks and their labels, legends, titles) is restored and only the rest
+    (the data and the figure's texts) is drawn on it: the pixels of a full draw except where a curve
+    meets a spine, in a fraction of its time (tick labels are most of a draw). Otherwise the
+    figure is drawn in full and its frame kept for the next move.
+    """
+    for ax, (x, y) in zip(fig.axes, before or ()):
+        ax.set_xlim(_view(ax.xaxis, x, ax.get_xlim()))
+        if (y2 := _view(ax.yaxis, y, ax.get_ylim())) != ax.get_ylim():
+            ax.set_ylim(y2)
+            if getattr(ax, "pputils_robust", False):
+                mark_clipped(ax)
+    key = (views(fig), [ax.get_position().bounds for ax in fig.axes],
+           [(id(leg), [t.get_text() for t in leg.texts]) if (leg := ax.get_legend()) else None for ax in fig.axes],
+           [(t.get_text(), ax.titleOffsetTrans.to_values()) for ax in fig.axes for t in (ax.title, ax._left_title, ax._right_title)])
+    rest = [a for ax in fig.axes for frame in [_frame_parts(ax)]       # in the order Axes.draw draws them
+            for a in sorted(ax.get_children(), key=lambda a: a.get_zorder()) if a not in frame]
+    rest += _fig_texts(fig)
+    canvas, kept = fig.canvas, getattr(fig, "_pp_frame", None)
+    how = "blit" if kept is not None and kept[0] == key else "full"
+    if how == "blit":
+        canvas.restore_region(kept[1])
+    else:
+        shown = [a.get_visible() for a in rest]
+        for a in rest:
+            a.set_visible(False)
+        canvas.draw()
+        fig._pp_frame = (key, canvas.copy_from_bbox(fig.bbox))
+        for a, s in zip(rest, shown):
+            a.set_visible(s)
+    for a in rest:
+        fig.draw_artist(a)
+    return how
 
 
 def _fig_texts(fig) -> list:

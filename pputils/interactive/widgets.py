@@ -6,8 +6,10 @@ the ``ValueError`` (or simulation error) message in the widget instead of a trac
 hides the figure of the previous values; a run that crosses a bound is drawn up to the
 crossing, marked. A figure that can be updated in place (``fig.pputils_update``, e.g. Fig
 3.10) is kept: a slider move updates its curves and renders it again in its fixed layout,
-without building a new figure (about 4 times faster); any other figure is built anew and
-drawn in the layout of the previous one when it fits (no layout pass).
+without building a new figure; its axes keep their views while the new data fits them, and then
+only the data is drawn on the frame of the last full draw (:func:`pputils.figures.plotting.draw_live`).
+Any other figure is built anew and drawn in the layout of the previous one when it fits (no
+layout pass).
 
 On the static site there is no kernel to run the callbacks, so when
 :func:`pputils.interactive.explorer.static_mode` is on (the book build) :func:`explore` shows a
@@ -27,7 +29,7 @@ from IPython import get_ipython
 from IPython.display import display
 
 from . import explorer
-from ..figures.plotting import detach, freeze_layout, render_live, show_crossings
+from ..figures.plotting import detach, draw_live, freeze_layout, render_live, show_crossings, views
 from ..simulation import SimulationError
 
 __all__ = ["Slider", "explore", "ExploreBox"]
@@ -235,9 +237,10 @@ def explore(figure: Callable[..., "plt.Figure"], fixed: dict | None = None, stat
         fig = state["fig"]
         try:
             if fig is not None:
+                before = views(fig)
                 with show_crossings():
                     fig.pputils_update(**values, **fixed)     # same figure, new data: no new layout
-                fig.canvas.draw()
+                draw_live(fig, before)                        # only the data, when no view changed
             elif state["layout"] is not None:   # a new figure, in the last one's layout when it fits
                 fig, state["layout"] = explorer.draw(figure, values, fixed, LIVE_DPI, state["layout"])
             else:
