@@ -157,7 +157,7 @@ def bench_widget(repeats: int) -> dict:
         new()
 
     out = {"what": "Fig. 3.10 live explorer, one k2 slider change: simulate 3.16 + update the kept figure "
-                   "in place + PNG (new) / new figure + PNG (old)"}
+                   "in place, its data drawn on its kept frame + PNG (new) / new figure + PNG (old)"}
     for name, fn in (("old_draw", old_draw), ("old", old), ("new", new), ("new_full", new_full)):
         fn()  # warm-up: imports, fonts, first layout
         sec, _ = median_time(fn, repeats)

@@ -80,3 +80,48 @@ def test_the_settings_searches_agree_with_the_bound():
         assert rows and all("residual" in r for r in rows), key
         assert not [r for r in rows if r["ok"] and r["residual"] > measures.GOAL_TOL], key
         assert any(r["residual"] > measures.GOAL_TOL for r in rows), key  # the check is not vacuous
+
+
+@pytest.mark.parametrize("law", CH4)
+def test_the_heating_function_gives_no_law_a_linear_lateral_rate(law):
+    """e2' has no linear part at the goal: the premise of 'no gains make the convergence exponential'."""
+    from pputils.verification.symbolic import lateral_linear_part
+    assert lateral_linear_part(law) == (0, 0, 0, 0)
+
+
+def test_the_linear_part_is_found_where_there_is_one(monkeypatch):
+    """The same computation on a rate with terms linear in e2 and x_d returns their coefficients."""
+    import sympy as sp
+
+    from pputils.verification import symbolic as S
+    xd = sp.Symbol("x_d", real=True)
+    fake = S.vd * sp.sin(S.e3) - 2 * S.e2 + 3 * xd + S.e1 * S.e2
+    monkeypatch.setattr(S, "_closed_loop", lambda spec: ((), (0, fake)))
+    assert S.lateral_linear_part("4.2") == (0, -2, 0, 3)
+    with pytest.raises(ValueError, match="not a chapter-4"):
+        S.lateral_linear_part("3.3")
+
+
+def test_decay_exponent_of_a_power_law():
+    from types import SimpleNamespace
+
+    from pputils.verification.reach import decay_exponent
+    t = np.linspace(0.0, 400.0, 40001)
+    res = SimpleNamespace(t=t, goal_error=0.3 / np.sqrt(np.maximum(t, 1.0)))
+    d = decay_exponent(res)
+    assert d["p"] == pytest.approx(0.5, rel=1e-9) and d["p_last"] == pytest.approx(0.5, rel=1e-9)
+    assert [w[0] for w in d["windows"]] == [25.0, 50.0, 100.0, 200.0]
+    assert d["t_tol"] == pytest.approx((0.3 / 0.01) ** 2, rel=1e-9)   # 0.3 T^-1/2 = 0.01 at T = 900
+    with pytest.raises(ValueError, match="at least 4 start"):
+        decay_exponent(SimpleNamespace(t=t[t <= 90.0], goal_error=res.goal_error[t <= 90.0]))
+
+
+def test_the_heating_runs_converge_as_a_power_of_time():
+    """Every chapter-4 law with the heating function: the peak error over [T, 2T] falls from window to
+    window (it converges), at a pace between T^-0.2 and T^-1 over 25-400 s."""
+    from pputils.verification.reach import decay_exponent
+    for law in CH4:
+        d = decay_exponent(ftv.run(law, "heating", t_final=400.0))
+        peaks = [w[1] for w in d["windows"]]
+        assert all(b < a for a, b in zip(peaks, peaks[1:])), (law, peaks)
+        assert 0.2 < d["p"] < 1.0 and 0.2 < d["p_last"] < 1.0, (law, d)

@@ -961,13 +961,35 @@ def _proof_note(law: str, proof: dict) -> str:
             f"{proof['bound']:.3g} m{start}")
 
 
+#: the heating runs that measure the rate of convergence (:func:`pputils.verification.reach.decay_exponent`)
+HEATING_HORIZON = 400.0
+
+
+def _heating_rate(law: str) -> tuple[dict, str]:
+    """How fast the heating run converges: its decay exponent over 25-400 s, and that no gains make it exponential."""
+    from ..verification.reach import decay_exponent
+    from ..verification.symbolic import lateral_linear_part
+    d, linear = decay_exponent(_ftv().run(law, "heating", t_final=HEATING_HORIZON)), lateral_linear_part(law)
+    n = {"heating: decay exponent p (peak error over [T, 2T] ~ T^-p, 25-400 s)": d["p"],
+         "heating: the same over the last two windows": d["p_last"],
+         "heating: 1 cm reached after, at that last pace [s]": d["t_tol"],
+         "heating: linear part of e2' at the goal (sympy)": str(linear)}
+    exp = "; no gains make it exponential: the lateral error's rate has no linear part at the goal" \
+        if not any(linear) else ""
+    when = float(f"{d['t_tol']:.2g}")   # an extrapolation: two significant digits
+    return n, (f"with the heating function the error falls as a power of time, T^-{d['p']:.2f} over 25-400 s "
+               f"(T^-{d['p_last']:.2f} at the end), and at that last pace reaches 1 cm after about {when:,.0f} s{exp}")
+
+
 def _guaranteed(law: str) -> tuple[dict, str, str]:
-    """Convergence with both references: the heating run settles; the oscillator run settles and proves no residual."""
+    """Convergence with both references: the heating run settles; the oscillator run settles and proves no residual.
+    The note gives the heating run's rate, which is never exponential."""
     h, o, proof = _tv(law, "heating"), _tv(law, "oscillator"), _proof(law)
     n = {"heating: time to goal [s]": ttg(h), "oscillator: time to goal [s]": ttg(o),
          "oscillator: proven lateral error for all time [m]": proof["bound"]}
+    rate, rate_note = _heating_rate(law)
     ok = [ttg(h) is not None, ttg(o) is not None and proof["bound"] <= RESIDUAL_TOL]
-    return _per_ref(ok, n, _proof_note(law, proof))
+    return _per_ref(ok, n | rate, "; ".join(x for x in (_proof_note(law, proof), rate_note) if x))
 
 
 def iae(res, end: float) -> float:
@@ -1083,7 +1105,8 @@ def _c_4_3():
 
 @claim("4.4/guaranteed", 4, "Figs 4.3-4.4", "section 4.3", "The convergence of the Cartesian coordinates ... is guaranteed in both cases",
        "law (4.13): time to goal with each reference, and with the oscillator the lateral error the run proves "
-       "for all later time (pputils.verification.reach.residual)",
+       "for all later time (pputils.verification.reach.residual); with the heating function the rate of "
+       "convergence over 400 s (pputils.verification.reach.decay_exponent)",
        "per reference: holds if the run settles and (oscillator) proves no lateral error above 1 mm for all time")
 def _c_4_4g():
     return _guaranteed("4.13")
@@ -1198,14 +1221,16 @@ def _c_4_7n():
 
 
 @claim("4.9/converge-heating", 4, "Fig 4.9", "section 4.4.1", "In both cases the convergence ... is guaranteed",
-       "law (4.20), heating function, 60 s: time to goal and largest pose error over the last 10 s",
+       "law (4.20), heating function, 60 s: time to goal and largest pose error over the last 10 s; "
+       "the rate of convergence over 400 s (pputils.verification.reach.decay_exponent)",
        "holds if it settles within the run; qualified if the last-10-s error is below 0.1")
 def _c_4_9c():
-    r = _tv("4.20", "heating")
+    r, (rate, rate_note) = _tv("4.20", "heating"), _heating_rate("4.20")
     t, tail = ttg(r), m.tail_max(r.t, r.goal_error)
-    return {"time to goal [s]": t, "max error last 10 s": tail}, \
+    return {"time to goal [s]": t, "max error last 10 s": tail} | rate, \
         (HOLDS if t is not None else QUALIFIED if tail < 0.1 else FAILS), \
-        ("close to the goal but still oscillating at 60 s" if t is None and tail < 0.1 else "")
+        "; ".join(filter(None, ("close to the goal but still oscillating at 60 s" if t is None and tail < 0.1 else "",
+                                rate_note)))
 
 
 @claim("4.10/converge-oscillator", 4, "Fig 4.10", "section 4.4.1", "In both cases the convergence ... is guaranteed",

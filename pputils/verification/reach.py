@@ -19,6 +19,9 @@ remaining travel int |v_d| over ``2 zeta sqrt(b)``. So at every time T of a run 
 falls below that value, whatever the horizon: :func:`residual`. With the heating function (4.4)
 the reference moves as long as e2 != 0 and no such bound exists; :func:`reach` then bounds the
 motion up to the end of the run only (a check of the theorem on the run, not a certificate).
+Those runs converge, but no faster than a power of time (:func:`decay_exponent`): at the goal the
+lateral error's rate has no linear part, whatever the law's gains
+(:func:`pputils.verification.symbolic.lateral_linear_part`), so the goal cannot be exponentially stable.
 """
 from __future__ import annotations
 
@@ -27,7 +30,7 @@ import numpy as np
 from .. import performance as pf
 from ..simulation import SimulationResult
 
-__all__ = ["dissipation", "reach", "residual", "remaining_travel"]
+__all__ = ["dissipation", "reach", "residual", "remaining_travel", "decay_exponent"]
 
 
 def dissipation(law: str, p: dict, t, vd) -> tuple:
@@ -96,3 +99,36 @@ def residual(res: SimulationResult) -> dict:
     i = int(np.argmax(L))
     return {"bound": float(max(L[i], 0.0)), "t": float(res.t[i]), "a_priori": float(max(L[0], 0.0)),
             "final_y": float(abs(y[-1]))}
+
+
+def decay_exponent(res: SimulationResult, start: float = 25.0, tol: float = 0.01) -> dict:
+    """How fast a run's pose error falls, as a power of time: its peak over each window [T, 2T]
+    (T = ``start``, 2 ``start``, ... up to the run's end) fitted as ``c T^-p`` (least squares in log-log).
+
+    With the heating function (4.4) no chapter-4 law converges exponentially
+    (:func:`pputils.verification.symbolic.lateral_linear_part`); this measures what it does instead.
+
+    Returns
+    -------
+    dict
+        ``p`` and ``c``; ``windows``: the ``(T, peak)`` fitted; ``p_last``: the exponent between
+        the last two windows; ``t_tol``: the time at which the error would reach ``tol`` at that
+        last pace (an extrapolation; None unless p_last > 0).
+
+    Raises
+    ------
+    ValueError
+        The run is shorter than 4 ``start``: fewer than two windows to fit.
+    """
+    t, e = res.t, res.goal_error
+    windows, T = [], float(start)
+    while 2 * T <= t[-1] + 1e-9:
+        windows.append((T, float(e[(t >= T) & (t <= 2 * T)].max())))
+        T *= 2
+    if len(windows) < 2:
+        raise ValueError(f"decay_exponent needs a run of at least 4 start = {4 * start:g} s, got {t[-1]:g} s")
+    slope, icpt = np.polyfit(np.log([w[0] for w in windows]), np.log([w[1] for w in windows]), 1)
+    (T0, e0), (T1, e1) = windows[-2:]
+    last = float(np.log(e0 / e1) / np.log(T1 / T0))
+    return {"p": float(-slope), "c": float(np.exp(icpt)), "windows": windows, "p_last": last,
+            "t_tol": T1 * (e1 / tol) ** (1 / last) if last > 0 else None}

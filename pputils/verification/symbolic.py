@@ -38,7 +38,8 @@ from scipy.optimize import minimize_scalar
 __all__ = ["LyapunovCheck", "lyapunov_check", "check_all", "CHECK_KEYS", "expected_residual", "residual_matches",
            "derive_polar_kinematics", "derive_tracking_error_dynamics", "derive_dfl_linearization",
            "eps_over_e_limit", "mu_inequality", "limit_A8", "limit_sin_ratio", "check_2_15_2_16",
-           "mu_series_at_zero", "oscillator_roots", "appendix_c_checks", "check_table", "ROUND_OFF"]
+           "mu_series_at_zero", "oscillator_roots", "appendix_c_checks", "check_table", "ROUND_OFF",
+           "lateral_linear_part"]
 
 N_POINTS = 1000   #: random points per numeric check
 SEED = 20130601   #: seed of the numeric checks
@@ -642,6 +643,26 @@ def check_all(n_points: int = N_POINTS, seed: int = SEED) -> dict[str, LyapunovC
 
 
 # ----------------------------------------------------------------------------- instrumental results
+
+def lateral_linear_part(key: str) -> tuple:
+    """The linear part of the lateral error's rate at the goal, for chapter-4 law ``key`` driven by
+    the heating function (4.4): the row of e2' in the Jacobian of the closed loop in the states
+    (e1, e2, e3, x_d), with v_d = -k4 x_d + tanh(k5 e2 / 2) sin t and omega_d = 0, at e = 0, x_d = 0
+    (the law's removable 0/0 at e3 = 0 taken as its limit).
+
+    e2' = v_d sin e3 - omega e1 (derived from (2.1), see :func:`derive_tracking_error_dynamics`)
+    is a sum of products of two quantities that vanish at the goal, so every entry is 0 for every
+    law and gain. The closed loop is smooth with a Jacobian bounded and Lipschitz uniformly in t, so
+    an exponentially stable goal would have an exponentially stable linearization; one in which e2
+    does not move is not: no chapter-4 law converges exponentially with the heating function.
+    """
+    spec = _specs()[key]
+    if spec.family != "tv":
+        raise ValueError(f"law {key!r} is not a chapter-4 (time-varying) law")
+    xd, k4, k5 = sp.symbols("x_d k4 k5", real=True)
+    rate = _closed_loop(spec)[1][1].subs({vd: -k4 * xd + sp.tanh(k5 * e2 / 2) * sp.sin(t), wd: 0})
+    return tuple(sp.simplify(sp.limit(sp.diff(rate, z).subs({e1: 0, e2: 0, xd: 0}), e3, 0)) for z in (e1, e2, e3, xd))
+
 
 def _T_expr(kind: str, x: sp.Expr, positive: bool = True) -> sp.Expr:
     """T_a or T_b of (2.6) as a sympy expression of the modulated error x."""
