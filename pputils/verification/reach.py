@@ -108,6 +108,15 @@ def decay_exponent(res: SimulationResult, start: float = 25.0, tol: float = 0.01
     With the heating function (4.4) no chapter-4 law converges exponentially
     (:func:`pputils.verification.symbolic.lateral_linear_part`); this measures what it does instead.
 
+    Parameters
+    ----------
+    res : SimulationResult
+        A run of at least 4 ``start`` seconds.
+    start : float
+        The first window's start (s), after the transient.
+    tol : float
+        The pose error (m) whose time ``t_tol`` is extrapolated (the book's goal tolerance).
+
     Returns
     -------
     dict

@@ -655,6 +655,21 @@ def lateral_linear_part(key: str) -> tuple:
     law and gain. The closed loop is smooth with a Jacobian bounded and Lipschitz uniformly in t, so
     an exponentially stable goal would have an exponentially stable linearization; one in which e2
     does not move is not: no chapter-4 law converges exponentially with the heating function.
+
+    Parameters
+    ----------
+    key : str
+        A chapter-4 law: "4.2", "4.13", "4.17", "4.20" or "4.23".
+
+    Returns
+    -------
+    tuple
+        The four entries, d(e2')/d(e1, e2, e3, x_d) at the goal (sympy expressions).
+
+    Raises
+    ------
+    ValueError
+        ``key`` is not a chapter-4 law.
     """
     spec = _specs()[key]
     if spec.family != "tv":
