@@ -119,9 +119,10 @@ def test_decay_exponent_of_a_power_law():
 def test_the_heating_runs_converge_as_a_power_of_time():
     """Every chapter-4 law with the heating function: the peak error over [T, 2T] falls from window to
     window (it converges), at a pace between T^-0.2 and T^-1 over 25-400 s."""
+    from pputils.claims import ledger
     from pputils.verification.reach import decay_exponent
     for law in CH4:
-        d = decay_exponent(ftv.run(law, "heating", t_final=400.0))
+        d = decay_exponent(ftv.run(law, "heating", t_final=ledger.HEATING_HORIZON))
         peaks = [w[1] for w in d["windows"]]
         assert all(b < a for a, b in zip(peaks, peaks[1:])), (law, peaks)
         assert 0.2 < d["p"] < 1.0 and 0.2 < d["p_last"] < 1.0, (law, d)

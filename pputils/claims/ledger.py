@@ -970,14 +970,15 @@ def _heating_rate(law: str) -> tuple[dict, str]:
     from ..verification.reach import decay_exponent
     from ..verification.symbolic import lateral_linear_part
     d, linear = decay_exponent(_ftv().run(law, "heating", t_final=HEATING_HORIZON)), lateral_linear_part(law)
-    n = {"heating: decay exponent p (peak error over [T, 2T] ~ T^-p, 25-400 s)": d["p"],
+    span = f"{d['windows'][0][0]:g}-{2 * d['windows'][-1][0]:g} s"
+    n = {f"heating: decay exponent p (peak error over [T, 2T] ~ T^-p, {span})": d["p"],
          "heating: the same over the last two windows": d["p_last"],
          "heating: 1 cm reached after, at that last pace [s]": d["t_tol"],
          "heating: linear part of e2' at the goal (sympy)": str(linear)}
     exp = "; no gains make it exponential: the lateral error's rate has no linear part at the goal" \
         if not any(linear) else ""
     when = float(f"{d['t_tol']:.2g}")   # an extrapolation: two significant digits
-    return n, (f"with the heating function the error falls as a power of time, T^-{d['p']:.2f} over 25-400 s "
+    return n, (f"with the heating function the error falls as a power of time, T^-{d['p']:.2f} over {span} "
                f"(T^-{d['p_last']:.2f} at the end), and at that last pace reaches 1 cm after about {when:,.0f} s{exp}")
 
 
@@ -989,7 +990,7 @@ def _guaranteed(law: str) -> tuple[dict, str, str]:
          "oscillator: proven lateral error for all time [m]": proof["bound"]}
     rate, rate_note = _heating_rate(law)
     ok = [ttg(h) is not None, ttg(o) is not None and proof["bound"] <= RESIDUAL_TOL]
-    return _per_ref(ok, n | rate, "; ".join(x for x in (_proof_note(law, proof), rate_note) if x))
+    return _per_ref(ok, n | rate, "; ".join(filter(None, (_proof_note(law, proof), rate_note))))
 
 
 def iae(res, end: float) -> float:
@@ -1106,7 +1107,7 @@ def _c_4_3():
 @claim("4.4/guaranteed", 4, "Figs 4.3-4.4", "section 4.3", "The convergence of the Cartesian coordinates ... is guaranteed in both cases",
        "law (4.13): time to goal with each reference, and with the oscillator the lateral error the run proves "
        "for all later time (pputils.verification.reach.residual); with the heating function the rate of "
-       "convergence over 400 s (pputils.verification.reach.decay_exponent)",
+       f"convergence over {HEATING_HORIZON:g} s (pputils.verification.reach.decay_exponent)",
        "per reference: holds if the run settles and (oscillator) proves no lateral error above 1 mm for all time")
 def _c_4_4g():
     return _guaranteed("4.13")
@@ -1222,7 +1223,7 @@ def _c_4_7n():
 
 @claim("4.9/converge-heating", 4, "Fig 4.9", "section 4.4.1", "In both cases the convergence ... is guaranteed",
        "law (4.20), heating function, 60 s: time to goal and largest pose error over the last 10 s; "
-       "the rate of convergence over 400 s (pputils.verification.reach.decay_exponent)",
+       f"the rate of convergence over {HEATING_HORIZON:g} s (pputils.verification.reach.decay_exponent)",
        "holds if it settles within the run; qualified if the last-10-s error is below 0.1")
 def _c_4_9c():
     r, (rate, rate_note) = _tv("4.20", "heating"), _heating_rate("4.20")
