@@ -326,6 +326,31 @@ def test_frames_are_the_same_bytes_on_one_and_two_processes(monkeypatch):
     assert frames["1"] == frames["2"] and all(src for src, _ in frames["1"])
 
 
+def titled_figure(scale: float = 1.0) -> "plt.Figure":
+    """Two panels with left titles, as the book's figures have; a small ``scale`` gives the y axis
+    an offset text ("1e-5") under the first panel's title."""
+    fig, axs = plt.subplots(1, 2, figsize=(5, 2.5), layout="constrained")
+    for i, ax in enumerate(axs):
+        ax.plot([0, 1, 2], [1 + 1e-5 * scale * i, 1 + 3e-5 * scale, 1 + 2e-5 * scale] if i == 0 else [0, scale, 1])
+        ax.set_title(f"({'ab'[i]}) a long panel title", loc="left")
+    return fig
+
+
+@pytest.mark.parametrize("scale", [1e5, 1.0], ids=["plain", "offset-text"])
+def test_a_frame_in_a_given_layout_has_the_bytes_of_a_full_draw(scale):
+    """A frame drawn in an earlier frame's layout, its titles left where they are when no offset
+    text or top label lies under one (:func:`pputils.interactive.explorer.draw`), has the bytes of
+    the same figure drawn in that layout with matplotlib's title placement."""
+    from pputils.figures.plotting import detach, draw_in, render_live
+
+    _, layout = explorer.draw(titled_figure, {"scale": 2e5}, {}, explorer.DPI)
+    fast, used = explorer.draw(titled_figure, {"scale": scale}, {}, explorer.DPI, layout)
+    assert used is layout
+    full = draw_in(detach(titled_figure(scale)), layout, explorer.DPI)
+    assert full.axes[0].yaxis.offsetText.get_text() == ("" if scale > 1 else "1e−5+1")
+    assert render_live(fast) == render_live(full)
+
+
 def test_single_page_build_takes_the_html_builds_frames(tmp_path) -> None:
     """``make pdf`` after ``make book``: the single page's explorers get the frames of _build/html."""
     from types import SimpleNamespace

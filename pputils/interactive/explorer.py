@@ -231,13 +231,25 @@ def draw(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: fl
     the figure is drawn in it with no layout pass and its legends where that figure has
     them, about half the cost; a figure that would not fit it (wider tick labels, a legend
     on its data: :func:`pputils.figures.plotting.fits`) is laid out anew (:func:`lay_out`).
+    In a given layout the axes titles stay at the top of their axes, where matplotlib puts them
+    unless an offset text ("1e-5") or a top axis label lies under them: it measures every tick
+    label to find out, on each draw (about a tenth of a frame); a frame with one of those is
+    drawn again with matplotlib's placement. The frames are the same bytes either way.
     """
     from ..figures.plotting import detach, draw_in, fits, fixed_legends, show_crossings
 
     with show_crossings(), fixed_legends(layout and layout[3]):
         fig = detach(figure(**values, **fixed))
     if layout is not None:
-        if fits(draw_in(fig, layout, dpi)):
+        auto = [ax for ax in fig.axes if ax._autotitlepos is not False]
+        for ax in auto:
+            ax._autotitlepos = False
+        draw_in(fig, layout, dpi)
+        if any(ax.yaxis.offsetText.get_text() or ax.xaxis.get_label_position() == "top" for ax in auto):
+            for ax in auto:
+                ax._autotitlepos = True
+            draw_in(fig, layout, dpi)
+        if fits(fig):
             return fig, layout
         plt.close(fig)                       # rebuilt, with its own legend check
         with show_crossings():
