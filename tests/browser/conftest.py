@@ -30,6 +30,10 @@ KNOWN_ERRORS = {"Identifier 'THEBE_JS_URL' has already been declared"}
 #: (the browser suite beside the unit tests) CI once needed more than 20 s to start MathJax on
 #: chapter 3 and more than 30 s for the full-page screenshot of chapter 4.
 WAIT_MS = 120_000
+#: How often a page's wait condition is evaluated (ms). Playwright's default evaluates it on every
+#: animation frame, which keeps the renderer drawing 60 frames a second for as long as the suite
+#: waits (a JupyterLab *Run All* lasts minutes, the notebook's whole DOM laid out on each frame).
+POLL_MS = 100
 
 
 def _typeset(page) -> None:
@@ -94,8 +98,16 @@ def base_url() -> Iterator[str]:
     server.shutdown()
 
 
+def _polled(page):
+    """``page`` with its ``wait_for_function`` polling every ``POLL_MS`` unless told otherwise."""
+    wait = page.wait_for_function
+    page.wait_for_function = lambda expression, *, polling=POLL_MS, **kw: wait(expression, polling=polling, **kw)
+    return page
+
+
 class _Patient:
-    """A Playwright browser whose pages and contexts wait up to ``WAIT_MS`` for any action."""
+    """A Playwright browser whose pages and contexts wait up to ``WAIT_MS`` for any action, and
+    evaluate a wait condition every ``POLL_MS``."""
 
     def __init__(self, browser) -> None:
         self._browser = browser
@@ -103,11 +115,13 @@ class _Patient:
     def new_page(self, **kw):
         page = self._browser.new_page(**kw)
         page.set_default_timeout(WAIT_MS)
-        return page
+        return _polled(page)
 
     def new_context(self, **kw):
         ctx = self._browser.new_context(**kw)
         ctx.set_default_timeout(WAIT_MS)
+        new_page = ctx.new_page
+        ctx.new_page = lambda **kw: _polled(new_page(**kw))
         return ctx
 
     def __getattr__(self, name: str):
