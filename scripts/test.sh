@@ -6,7 +6,7 @@
 # written then); nbval then compares the build's executed copies (_build/jupyter_execute) with the
 # saved outputs (book/conftest.py --nbval-saved-run), with nbval's own markers and comparison.
 # The unit tests run beside the PDF and the browser suite, at a lower priority (nice): the browser
-# waits on chromium and JupyterLab about half the time, and the unit tests fill those gaps
+# waits on chromium and JupyterLab, and the unit tests fill those gaps
 # (neither reads what the other writes). The book build runs alone: it keeps both cores busy.
 # `bash scripts/test.sh fast` runs the unit tests only, without the slow ones (`make test-fast`).
 set -euo pipefail
@@ -15,31 +15,41 @@ bin=.venv/bin
 export PYTHONHASHSEED=0   # same example order in every pytest-xdist worker
 unit=("$bin/pytest" -q -n 2 --dist worksteal --durations=15 tests)   # unit tests and doctests, on 2 processes; the 15 slowest listed
 
+# CPU seconds the machine's processes have used since boot, all of them (user, nice, system, irq;
+# /proc/stat, in USER_HZ ticks); 0 where there is no /proc/stat
+cpu() { awk -v hz="$(getconf CLK_TCK 2>/dev/null || echo 100)" '/^cpu /{printf "%d", ($2+$3+$4+$7+$8)/hz}' /proc/stat 2>/dev/null || echo 0; }
+cores=$(nproc 2>/dev/null || echo 1)
+
 t0=$(date +%s)
+c0=$(cpu)
 times=()
 failed=""
 bg=""
 table() {
   [ -z "$bg" ] || kill -- "-$bg" 2>/dev/null || true
-  echo "== stage times (wall clock; the unit tests ran beside the stages after nbval)"
+  echo "== stage times (wall clock, and CPU time of every process on the machine meanwhile; the unit"
+  echo "   tests ran beside the stages after nbval, so their CPU time is in those stages' too)"
   printf '%s\n' "${times[@]}"
-  printf '%6d s  %s\n' $(($(date +%s) - t0)) "in all"
+  local wall=$(($(date +%s) - t0))
+  printf '%6d s  %6d CPU-s  %s\n' "$wall" $(($(cpu) - c0)) "in all, of $((wall * cores)) CPU-s on $cores cores"
   [ -z "$failed" ] || echo "FAILED: $failed"
 }
 trap table EXIT
 
-record() {  # record NAME START RC
-  times+=("$(printf '%6d s  %s%s' $(($(date +%s) - $2)) "$1" "$([ "$3" -eq 0 ] || echo "  (failed, exit $3)")")")
-  if [ "$3" -ne 0 ]; then failed=$1; exit "$3"; fi
+record() {  # record NAME START START_CPU RC
+  times+=("$(printf '%6d s  %6d CPU-s  %s%s' $(($(date +%s) - $2)) $(($(cpu) - $3)) "$1" \
+             "$([ "$4" -eq 0 ] || echo "  (failed, exit $4)")")")
+  if [ "$4" -ne 0 ]; then failed=$1; exit "$4"; fi
 }
 
 stage() {  # stage NAME COMMAND...: run, time, record; the first failure ends the run
-  local name=$1 start rc=0
+  local name=$1 start start_cpu rc=0
   shift
   echo "== $name"
   start=$(date +%s)
+  start_cpu=$(cpu)
   "$@" || rc=$?
-  record "$name" "$start" "$rc"
+  record "$name" "$start" "$start_cpu" "$rc"
 }
 
 # `fast`: the tests marked slow (kernels, make, nbval, a cluster, recomputed stored data:
@@ -56,6 +66,7 @@ stage "saved notebook outputs vs the build's run (nbval comparison)" \
 # the unit tests in the background (own process group, so a failure elsewhere stops them too)
 log=_build/unit-tests.log
 unit_start=$(date +%s)
+unit_cpu=$(cpu)
 set -m
 nice -n 10 "${unit[@]}" >"$log" 2>&1 &
 bg=$!
@@ -72,4 +83,4 @@ rc=0
 wait "$bg" || rc=$?
 bg=""
 cat "$log"
-record "unit tests and doctests (beside the PDF and browser stages)" "$unit_start" "$rc"
+record "unit tests and doctests (beside the PDF and browser stages)" "$unit_start" "$unit_cpu" "$rc"
