@@ -2,7 +2,8 @@
 
 Prints a table and writes ``book/data/bench.json`` and ``book/data/bench.md`` (the
 appendix shows the latter), with the machine noted. All times are wall-clock medians
-over ``--repeats`` runs (the build and nbval: one run each).
+over ``--repeats`` runs (the build and nbval: one run each; the simulate section: three times
+as many rounds, its three contenders called in turn in each).
 
 Sections
     simulate   every law at its thesis settings (q0 = (-1, -1, 0)): pputils.simulate,
@@ -79,10 +80,26 @@ def cases() -> list[tuple[str, str | None]]:
 
 # ----------------------------------------------------------------------------- sections
 
+def interleaved(fns: dict, repeats: int) -> dict:
+    """{name: (median wall s, median CPU s, last result)} of the callables ``fns``, called in turn,
+    one call of each per round, ``repeats`` rounds: a change of load between rounds affects all alike."""
+    times = {name: ([], []) for name in fns}
+    out = {}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            out[name] = fn()
+            times[name][0].append(time.perf_counter() - t0)
+            times[name][1].append(time.process_time() - c0)
+    return {name: (float(np.median(w)), float(np.median(c)), out[name]) for name, (w, c) in times.items()}
+
+
 def bench_simulate(repeats: int) -> list[dict]:
+    """pputils.simulate beside the hand-written solve_ivp and python-control, timed in turn
+    (:func:`interleaved`, three times ``repeats`` rounds: one call takes milliseconds)."""
     rows = []
     for key, ref in cases():
-        sec, res = median_time(lambda: pputils.simulate(key, Q0, reference=ref), repeats)
+        res = pputils.simulate(key, Q0, reference=ref)
         method, rtol = res.extra.get("method", "LSODA"), res.extra.get("rtol", 1e-8)
         atol = res.extra.get("atol", ATOL)
         s = prepare(key, Q0, reference=ref)
@@ -90,17 +107,29 @@ def bench_simulate(repeats: int) -> list[dict]:
         atol_vec[:2] = min(ATOL_POS, atol)
         t = res.t
         mine = np.array([res.x, res.y, res.theta])
-        row = {"law": key, "reference": ref, "method": method, "rtol": rtol, "simulate_ms": 1e3 * sec,
-               "simulate_cpu_ms": 1e3 * accuracy.LAST_CPU[0],
+        row = {"law": key, "reference": ref, "method": method, "rtol": rtol,
                "status": res.status, "t_end": float(t[-1]), "nfev": res.nfev}
-        for name, fn in (("solve_ivp", baselines.run_solve_ivp), ("control", baselines.run_control)):
+        fns = {"simulate": lambda: pputils.simulate(key, Q0, reference=ref),
+               "solve_ivp": lambda: baselines.run_solve_ivp(s, t, method, rtol, atol_vec),
+               "events": lambda: baselines.run_solve_ivp_events(s, t, method, rtol, atol_vec),
+               "control": lambda: baselines.run_control(s, t, method, rtol, atol_vec)}
+        for name in ("solve_ivp", "events", "control"):   # a baseline that fails is reported, not hidden
             try:
-                sec_b, pose = median_time(lambda: fn(s, t, method, rtol, atol_vec), repeats)
-                row[f"{name}_ms"] = 1e3 * sec_b
-                row[f"{name}_agree"] = float(np.max(np.abs(pose[:, :-1] - mine[:, :-1])))
-            except Exception as exc:  # report, don't hide: the row says what failed
+                fns[name]()
+            except Exception as exc:
                 row[f"{name}_ms"], row[f"{name}_agree"] = float("nan"), float("nan")
                 row[f"{name}_error"] = f"{type(exc).__name__}: {exc}"[:120]
+                del fns[name]
+        for name, (wall, cpu, out) in interleaved(fns, 3 * repeats).items():
+            row[f"{name}_ms"], row[f"{name}_cpu_ms"] = 1e3 * wall, 1e3 * cpu
+            if name != "simulate":   # simulate's last sample is its stop; solve_ivp's events add none
+                k = min(out.shape[1], mine.shape[1]) - 1
+                row[f"{name}_agree"] = float(np.max(np.abs(out[:, :k] - mine[:, :k])))
+                if abs(out.shape[1] - mine.shape[1]) > 1:
+                    row[f"{name}_error"] = f"{out.shape[1]} samples, simulate {mine.shape[1]}"
+        for name in ("solve_ivp", "events"):
+            if f"{name}_cpu_ms" in row:
+                row[f"ratio_{name}"] = row["simulate_cpu_ms"] / row[f"{name}_cpu_ms"]
         rows.append(row)
         print(f"  simulate {key:6s} {str(ref):10s} {row['simulate_ms']:7.1f} ms  solve_ivp {row['solve_ivp_ms']:7.1f} ms"
               f"  control {row['control_ms']:7.1f} ms", flush=True)
@@ -292,12 +321,21 @@ def markdown(report: dict) -> str:
     lines = [f"Machine: {m['cpu']}, {m['cores']} cores; Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, "
              f"matplotlib {m['matplotlib']}, python-control {m['control']}. Load average at start: "
              f"{m.get('load_average_at_start', '?')}. Wall-clock medians of {report['repeats']} runs.", ""]
-    lines += ["| law | reference | method, rtol | pputils.simulate (ms) | CPU (ms) | plain solve_ivp (ms) "
-              "| python-control (ms) | max pose diff. solve_ivp / control |", "|---|---|---|---|---|---|---|---|"]
+    lines += ["pputils.simulate and the hand-written versions are timed in turn (one call of each per round, "
+              f"{3 * report['repeats']} rounds); times are CPU milliseconds, ratios are simulate's CPU time over "
+              "the other's. *solve_ivp* integrates the closed loop up to simulate's stop time with no checks; "
+              "*with events* adds the terminal events that stop simulate (at rest at the goal, the singular point, "
+              "each bound) and runs over the whole horizon.", ""]
+    lines += ["| law | reference | method, rtol | pputils.simulate | solve_ivp | ratio | with events | ratio "
+              "| python-control | max pose diff. solve_ivp / with events / control |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in report["simulate"]:
-        lines.append(f"| {r['law']} | {r['reference'] or '–'} | {r['method']}, {r['rtol']:.0e} | {_f(r['simulate_ms'])} "
-                     f"| {_f(r.get('simulate_cpu_ms'))} | {_f(r['solve_ivp_ms'])} | {_f(r['control_ms'])} "
-                     f"| {_f(r['solve_ivp_agree'], '.1e')} / {_f(r['control_agree'], '.1e')} |")
+        lines.append(f"| {r['law']} | {r['reference'] or '–'} | {r['method']}, {r['rtol']:.0e} "
+                     f"| {_f(r.get('simulate_cpu_ms'))} | {_f(r.get('solve_ivp_cpu_ms'))} "
+                     f"| {_f(r.get('ratio_solve_ivp'), '.2f')} | {_f(r.get('events_cpu_ms'))} "
+                     f"| {_f(r.get('ratio_events'), '.2f')} | {_f(r.get('control_cpu_ms'))} "
+                     f"| {_f(r.get('solve_ivp_agree'), '.1e')} / {_f(r.get('events_agree'), '.1e')} "
+                     f"/ {_f(r.get('control_agree'), '.1e')} |")
     w = report.get("widget")
     if w:
         lines += ["", f"Widget update ({w['what']}): {_f(w['ms'])} ms, CPU {_f(w.get('cpu_ms'))} ms "
