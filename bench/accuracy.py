@@ -31,16 +31,24 @@ def pose_error(a: pputils.SimulationResult, b: pputils.SimulationResult) -> floa
 LAST_CPU: list[float] = [float("nan")]
 
 
+def interleaved(fns: dict, repeats: int) -> dict:
+    """{name: (median wall s, median CPU s, last result)} of the callables ``fns``, called in turn,
+    one call of each per round, ``repeats`` rounds: a change of load between rounds affects all alike."""
+    times = {name: ([], []) for name in fns}
+    out = {}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            out[name] = fn()
+            times[name][0].append(time.perf_counter() - t0)
+            times[name][1].append(time.process_time() - c0)
+    return {name: (float(np.median(w)), float(np.median(c)), out[name]) for name, (w, c) in times.items()}
+
+
 def timed(fn, repeats: int) -> tuple[float, object]:
     """Median wall-clock seconds of ``repeats`` calls and the last result (CPU median in LAST_CPU)."""
-    times, cpu, out = [], [], None
-    for _ in range(repeats):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    LAST_CPU[0] = float(np.median(cpu))
-    return float(np.median(times)), out
+    wall, LAST_CPU[0], out = interleaved({"fn": fn}, repeats)["fn"]
+    return wall, out
 
 
 def study(cases, repeats: int = 3, q0=(-1.0, -1.0, 0.0)) -> list[dict]:

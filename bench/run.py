@@ -80,23 +80,9 @@ def cases() -> list[tuple[str, str | None]]:
 
 # ----------------------------------------------------------------------------- sections
 
-def interleaved(fns: dict, repeats: int) -> dict:
-    """{name: (median wall s, median CPU s, last result)} of the callables ``fns``, called in turn,
-    one call of each per round, ``repeats`` rounds: a change of load between rounds affects all alike."""
-    times = {name: ([], []) for name in fns}
-    out = {}
-    for _ in range(repeats):
-        for name, fn in fns.items():
-            t0, c0 = time.perf_counter(), time.process_time()
-            out[name] = fn()
-            times[name][0].append(time.perf_counter() - t0)
-            times[name][1].append(time.process_time() - c0)
-    return {name: (float(np.median(w)), float(np.median(c)), out[name]) for name, (w, c) in times.items()}
-
-
 def bench_simulate(repeats: int) -> list[dict]:
     """pputils.simulate beside the hand-written solve_ivp and python-control, timed in turn
-    (:func:`interleaved`, three times ``repeats`` rounds: one call takes milliseconds)."""
+    (:func:`bench.accuracy.interleaved`, three times ``repeats`` rounds: one call takes milliseconds)."""
     rows = []
     for key, ref in cases():
         res = pputils.simulate(key, Q0, reference=ref)
@@ -120,7 +106,7 @@ def bench_simulate(repeats: int) -> list[dict]:
                 row[f"{name}_ms"], row[f"{name}_agree"] = float("nan"), float("nan")
                 row[f"{name}_error"] = f"{type(exc).__name__}: {exc}"[:120]
                 del fns[name]
-        for name, (wall, cpu, out) in interleaved(fns, 3 * repeats).items():
+        for name, (wall, cpu, out) in accuracy.interleaved(fns, 3 * repeats).items():
             row[f"{name}_ms"], row[f"{name}_cpu_ms"] = 1e3 * wall, 1e3 * cpu
             if name != "simulate":   # simulate's last sample is its stop; solve_ivp's events add none
                 k = min(out.shape[1], mine.shape[1]) - 1
