@@ -232,9 +232,9 @@ def draw(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: fl
     them, about half the cost; a figure that would not fit it (wider tick labels, a legend
     on its data: :func:`pputils.figures.plotting.fits`) is laid out anew (:func:`lay_out`).
     In a given layout the axes titles stay at the top of their axes, where matplotlib puts them
-    unless an offset text ("1e-5") or a top axis label lies under them: it measures every tick
-    label to find out, on each draw (about a tenth of a frame); a frame with one of those is
-    drawn again with matplotlib's placement. The frames are the same bytes either way.
+    unless an offset text ("1e-5"), top ticks or a top axis label lie under them: it measures
+    every tick label to find out, on each draw (about a tenth of a frame); a frame with one of
+    those is drawn again with matplotlib's placement. The frames are the same bytes either way.
     """
     from ..figures.plotting import detach, draw_in, fits, fixed_legends, show_crossings
 
@@ -245,7 +245,8 @@ def draw(figure: Callable[..., "plt.Figure"], values: dict, fixed: dict, dpi: fl
         for ax in auto:
             ax._autotitlepos = False
         draw_in(fig, layout, dpi)
-        if any(ax.yaxis.offsetText.get_text() or ax.xaxis.get_label_position() == "top" for ax in auto):
+        if any(ax.yaxis.offsetText.get_text() or ax.xaxis.get_label_position() == "top"
+               or ax.xaxis.get_ticks_position() in ("top", "unknown") for ax in auto):   # matplotlib's cases
             for ax in auto:
                 ax._autotitlepos = True
             draw_in(fig, layout, dpi)
