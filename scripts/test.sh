@@ -25,10 +25,11 @@ c0=$(cpu)
 times=()
 failed=""
 bg=""
+beside=""   # said under the table once the unit tests run beside other stages
 table() {
   [ -z "$bg" ] || kill -- "-$bg" 2>/dev/null || true
-  echo "== stage times (wall clock, and CPU time of every process on the machine meanwhile; the unit"
-  echo "   tests ran beside the stages after nbval, so their CPU time is in those stages' too)"
+  echo "== stage times (wall clock, and CPU time of every process on the machine meanwhile)"
+  [ -z "$beside" ] || echo "   $beside"
   printf '%s\n' "${times[@]}"
   local wall=$(($(date +%s) - t0))
   printf '%6d s  %6d CPU-s  %s\n' "$wall" $(($(cpu) - c0)) "in all, of $((wall * cores)) CPU-s on $cores cores"
@@ -67,6 +68,7 @@ stage "saved notebook outputs vs the build's run (nbval comparison)" \
 log=_build/unit-tests.log
 unit_start=$(date +%s)
 unit_cpu=$(cpu)
+beside="the unit tests ran beside the stages after nbval, so their CPU time is in those stages' too"
 set -m
 nice -n 10 "${unit[@]}" >"$log" 2>&1 &
 bg=$!
