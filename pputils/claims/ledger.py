@@ -966,7 +966,8 @@ HEATING_HORIZON = 400.0
 
 
 def _heating_rate(law: str) -> tuple[dict, str]:
-    """How fast the heating run converges: its decay exponent over 25-400 s, and that no gains make it exponential."""
+    """How fast the heating run converges: its decay exponent over a run of :data:`HEATING_HORIZON`
+    seconds, and that no gains make it exponential."""
     from ..verification.reach import decay_exponent
     from ..verification.symbolic import lateral_linear_part
     d, linear = decay_exponent(_ftv().run(law, "heating", t_final=HEATING_HORIZON)), lateral_linear_part(law)
