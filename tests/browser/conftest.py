@@ -174,14 +174,28 @@ def pages(base_url: str, browser) -> Iterator[dict]:
         got.open_nbytes = got.nbytes
         got.open_responses = len(got.responses)
         SHOTS.mkdir(parents=True, exist_ok=True)
-        got.shot = SHOTS / (name.replace("/", "_") + ".png")
-        page.screenshot(path=str(got.shot), full_page=True)
+        got.shot = SHOTS / (name.replace("/", "_") + ".jpg")   # JPEG: a third less work than PNG for a tall page
+        page.screenshot(path=str(got.shot), full_page=True, quality=85)
         cache[name] = got
         return got
 
     yield load
     for got in cache.values():
         got.page.close()
+
+
+def pytest_collection_modifyitems(items) -> None:
+    """The reader checks of each page one after the other, in page order (they share the page:
+    ``site_checks.reader``); every other test keeps its place."""
+    def page_of(item):
+        group = item.get_closest_marker("xdist_group")
+        params = getattr(getattr(item, "callspec", None), "params", {})
+        return params.get("name") if group is not None and group.args[:1] == ("readers",) else None
+
+    slots = [i for i, item in enumerate(items) if page_of(item) is not None]
+    order = {name: k for k, name in enumerate(dict.fromkeys(page_of(items[i]) for i in slots))}
+    for i, item in zip(slots, sorted((items[i] for i in slots), key=lambda it: order[page_of(it)])):
+        items[i] = item
 
 
 # ----------------------------------------------------------------------------- summary line for CI

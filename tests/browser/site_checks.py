@@ -386,23 +386,35 @@ SEVERE = ("serious", "critical")
 #: axe's default rules (WCAG 2.x A/AA and best practices) plus this experimental one, which names
 #: controls whose accessible name does not contain their visible text
 AXE_OPTIONS = {"resultTypes": ["violations"], "rules": {"label-content-name-mismatch": {"enabled": True}}}
-#: the reader checks load every page four more times: a process of their own (scripts/browser.sh)
+#: the reader checks: a process of their own (scripts/browser.sh), one more load of every page
 READERS = pytest.mark.xdist_group("readers")
+#: the width of the reader checks' page; the checks at phone width narrow that page's viewport
+READER_WIDTH = 1280
 
 
 @pytest.fixture(scope="module")
-def contexts(browser):
-    """``(scheme, width)`` → a browser context with that colour scheme and viewport width."""
-    made: dict = {}
+def reader(browser, typeset, base_url: str):
+    """``reader(name, scheme, width)``: the page ``name`` as a reader with that colour scheme and window width
+    sees it. Each page is loaded once for all its reader checks (light, 1280 px; the checks of one page run
+    one after the other, :func:`conftest.pytest_collection_modifyitems`), then the scheme and width change
+    on it, as when a reader's system turns dark or a window narrows: the theme follows the system's scheme
+    ("auto" mode) and the layout the window. Loading anew for each would typeset the math four times."""
+    ctx = browser.new_context(color_scheme="light", viewport={"width": READER_WIDTH, "height": 900})
+    held: dict = {}
 
-    def get(scheme: str, width: int):
-        if (scheme, width) not in made:
-            made[scheme, width] = browser.new_context(color_scheme=scheme, viewport={"width": width, "height": 900})
-        return made[scheme, width]
+    def get(name: str, scheme: str = "light", width: int = READER_WIDTH):
+        if held.get("name") != name:
+            if held:
+                held["page"].close()
+            held.update(name=name, page=_open(ctx, base_url, name, typeset))
+        page = held["page"]
+        page.emulate_media(color_scheme=scheme)
+        page.wait_for_function("s => document.documentElement.dataset.theme === s", arg=scheme)
+        page.set_viewport_size({"width": width, "height": 900})
+        return page
 
     yield get
-    for ctx in made.values():
-        ctx.close()
+    ctx.close()
 
 
 def _open(ctx, base_url: str, name: str, typeset):
@@ -416,16 +428,14 @@ def _open(ctx, base_url: str, name: str, typeset):
 @READERS
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("name", PAGES)
-def test_accessibility(contexts, typeset, base_url: str, name: str, scheme: str) -> None:
+def test_accessibility(reader, name: str, scheme: str) -> None:
     """axe-core finds no serious or critical violation on the page (contrast, text alternatives,
     labels, names of controls, ARIA structure), in light and in dark mode."""
     assert AXE.is_file(), f"{AXE} is missing: run `make assets` (scripts/vendor-assets.sh)"
-    page = _open(contexts(scheme, 1200), base_url, name, typeset)
-    try:
+    page = reader(name, scheme)
+    if not page.evaluate("() => 'axe' in window"):
         page.add_script_tag(path=str(AXE))
-        found = page.evaluate("o => axe.run(document, o)", AXE_OPTIONS)
-    finally:
-        page.close()
+    found = page.evaluate("o => axe.run(document, o)", AXE_OPTIONS)
     bad = [f"{v['id']} ({v['impact']}, {len(v['nodes'])}x): {v['help']}; first: {v['nodes'][0]['target']}"
            for v in found["violations"] if v["impact"] in SEVERE]
     assert not bad, f"{name} ({scheme}):\n" + "\n".join(bad)
@@ -467,20 +477,17 @@ _LAYOUT_JS = """() => {
 
 
 @READERS
-@pytest.mark.parametrize("width", [390, 1280])
+@pytest.mark.parametrize("width", [390, READER_WIDTH])
 @pytest.mark.parametrize("name", PAGES)
-def test_nothing_cut(contexts, typeset, base_url: str, name: str, width: int) -> None:
+def test_nothing_cut(reader, name: str, width: int) -> None:
     """At phone (390 px) and laptop (1280 px) width nothing is cut: no content passes the edge of a box
     that clips it (display and inline formulas included: they scroll), inline code wraps, a figure or
     explorer wider than the column says that it scrolls and keeps its caption in view, and at
     1280 px every table fits its column."""
-    page = _open(contexts("light", width), base_url, name, typeset)
-    try:
-        got = page.evaluate(_LAYOUT_JS)
-        searches = page.evaluate("() => [...document.querySelectorAll('.search-button__button, input[type=search]')]"
-                                 ".filter(e => e.getClientRects().length && e.getBoundingClientRect().width > 0).length")
-    finally:
-        page.close()
+    page = reader(name, "light", width)
+    got = page.evaluate(_LAYOUT_JS)
+    searches = page.evaluate("() => [...document.querySelectorAll('.search-button__button, input[type=search]')]"
+                             ".filter(e => e.getClientRects().length && e.getBoundingClientRect().width > 0).length")
     if width < 1000:
         got.pop("tables")   # a table wider than a phone scrolls in its own box
     faults = {k: v for k, v in got.items() if v}
@@ -498,10 +505,11 @@ def _tab_to(page, selector: str, limit: int = 800) -> int:
 
 
 @READERS
-def test_explorers_from_the_keyboard(contexts, typeset, base_url: str) -> None:
+def test_explorers_from_the_keyboard(browser, typeset, base_url: str) -> None:
     """With the keyboard alone: Tab reaches an explorer's slider on chapter 3 and the arrow keys
     change its frame; Tab reaches the chapter-5 animation's Play button and Enter plays it."""
-    page = _open(contexts("light", 1200), base_url, "book/ch3_polar", typeset)
+    ctx = browser.new_context(color_scheme="light", viewport={"width": 1200, "height": 900})
+    page = _open(ctx, base_url, "book/ch3_polar", typeset)
     try:
         _tab_to(page, "input.pp-explorer-slider")
         state = "() => document.activeElement.closest('.pp-explorer').dataset.key"
@@ -511,7 +519,7 @@ def test_explorers_from_the_keyboard(contexts, typeset, base_url: str) -> None:
         assert page.evaluate(state) != before, "the arrow key did not change the explorer's frame"
     finally:
         page.close()
-    page = _open(contexts("light", 1200), base_url, ANIMATION_PAGE, typeset)
+    page = _open(ctx, base_url, ANIMATION_PAGE, typeset)
     try:
         _tab_to(page, ".animation button[title='Play']")
         img = page.locator(".animation img").first
@@ -519,4 +527,4 @@ def test_explorers_from_the_keyboard(contexts, typeset, base_url: str) -> None:
         page.keyboard.press("Enter")
         _advances(page, img, first, "Enter on Play did not advance the animation")
     finally:
-        page.close()
+        ctx.close()
