@@ -28,7 +28,7 @@ import numpy as np
 import pytest
 
 from pputils import BoundViolation, simulate
-from pputils.verification.batch import BatchResult, _groups, simulate_batch
+from pputils.verification.batch import BatchResult, branch_groups, simulate_batch
 from pputils.simulation import prepare
 
 #: 2.19 (its steps shrink as xi -> 0) and 4.23 with the heating reference cost most: slow
@@ -57,7 +57,7 @@ def test_batch_agrees_with_simulate(law, reference):
     n, seed = SAMPLE.get(law, (N, 7))
     q0s = feasible_poses(law, reference, n, seed=seed)
     if law == "2.19":   # the poses reach the four branches of T_b (signs of e(0))
-        assert len(_groups([prepare(law, q) for q in q0s])) == 4
+        assert len(branch_groups([prepare(law, q) for q in q0s])) == 4
     b = simulate_batch(law, q0s, reference=reference)
     assert isinstance(b, BatchResult)
     assert b.final_state.shape[0] == n and b.time_to_goal.shape == (n,)

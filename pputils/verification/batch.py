@@ -197,7 +197,7 @@ def merge(setups: list[Setup]) -> Setup:
     return Setup(first.law, first.reference, p, first.goal, first.q0, y0, first.t_final)
 
 
-def _groups(setups: list[Setup]) -> list[np.ndarray]:
+def branch_groups(setups: list[Setup]) -> list[np.ndarray]:
     """Indices of poses that can share one vectorized evaluation (DFL: same signs of e(0))."""
     names = FAMILIES[setups[0].law.family].branch_params
     if not names:
@@ -559,7 +559,7 @@ def simulate_batch(law, q0s, t_final: float | None = None, goal=(0.0, 0.0, 0.0),
     n_steps = 0
     budget = {"max_steps": int(max_steps), "max_work": int(max_work), "loops": 0, "work": 0}
     exhausted = None
-    for idx in _groups(setups):
+    for idx in branch_groups(setups):
         if exhausted is not None:  # a group not started: its poses did not move
             status[idx], t_stop[idx], final[idx] = "budget", 0.0, np.stack([setups[i].y0 for i in idx])
             continue
