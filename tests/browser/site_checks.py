@@ -509,18 +509,16 @@ def test_explorers_from_the_keyboard(browser, typeset, base_url: str) -> None:
     """With the keyboard alone: Tab reaches an explorer's slider on chapter 3 and the arrow keys
     change its frame; Tab reaches the chapter-5 animation's Play button and Enter plays it."""
     ctx = browser.new_context(color_scheme="light", viewport={"width": 1200, "height": 900})
-    page = _open(ctx, base_url, "book/ch3_polar", typeset)
     try:
+        page = _open(ctx, base_url, "book/ch3_polar", typeset)
         _tab_to(page, "input.pp-explorer-slider")
         state = "() => document.activeElement.closest('.pp-explorer').dataset.key"
         before = page.evaluate(state)
         at_end = page.evaluate("() => +document.activeElement.value === +document.activeElement.max")
         page.keyboard.press("ArrowLeft" if at_end else "ArrowRight")
         assert page.evaluate(state) != before, "the arrow key did not change the explorer's frame"
-    finally:
         page.close()
-    page = _open(ctx, base_url, ANIMATION_PAGE, typeset)
-    try:
+        page = _open(ctx, base_url, ANIMATION_PAGE, typeset)
         _tab_to(page, ".animation button[title='Play']")
         img = page.locator(".animation img").first
         first = img.get_attribute("src")
