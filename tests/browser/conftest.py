@@ -34,6 +34,8 @@ WAIT_MS = 120_000
 #: animation frame, which keeps the renderer drawing 60 frames a second for as long as the suite
 #: waits (a JupyterLab *Run All* lasts minutes, the notebook's whole DOM laid out on each frame).
 POLL_MS = 100
+#: the window of the site checks' pages
+VIEWPORT = {"width": 1200, "height": 900}
 
 
 def _typeset(page) -> None:
@@ -77,6 +79,7 @@ class Loaded:
     responses: list = field(default_factory=list)   # (url, bytes) of every response, in order
     open_responses: int = 0        # how many of them came before the page had opened
     shot: Path | None = None
+    changed: bool = False          # its scheme or width changed by a reader check (site_checks.reader)
 
 
 @pytest.fixture(scope="session")
@@ -150,8 +153,14 @@ def pages(base_url: str, browser) -> Iterator[dict]:
 
     def load(name: str) -> Loaded:
         if name in cache:
-            return cache[name]
-        page = browser.new_page(viewport={"width": 1200, "height": 900})
+            got = cache[name]
+            if got.changed:   # back to light and its width for the next check
+                got.page.emulate_media(color_scheme="light")
+                got.page.wait_for_function("document.documentElement.dataset.theme === 'light'")
+                got.page.set_viewport_size(VIEWPORT)
+                got.changed = False
+            return got
+        page = browser.new_page(viewport=VIEWPORT)
         got = Loaded(name, page)
         page.on("pageerror", lambda e: str(e.message) in KNOWN_ERRORS or got.errors.append(f"js: {e.message}"))
         page.on("console", lambda m: m.type == "error" and got.errors.append(f"console: {m.text}"))
@@ -185,17 +194,15 @@ def pages(base_url: str, browser) -> Iterator[dict]:
 
 
 def pytest_collection_modifyitems(items) -> None:
-    """The reader checks of each page one after the other, in page order (they share the page:
-    ``site_checks.reader``); every other test keeps its place."""
-    def page_of(item):
-        group = item.get_closest_marker("xdist_group")
-        params = getattr(getattr(item, "callspec", None), "params", {})
-        return params.get("name") if group is not None and group.args[:1] == ("readers",) else None
-
-    slots = [i for i, item in enumerate(items) if page_of(item) is not None]
-    order = {name: k for k, name in enumerate(dict.fromkeys(page_of(items[i]) for i in slots))}
-    for i, item in zip(slots, sorted((items[i] for i in slots), key=lambda it: order[page_of(it)])):
-        items[i] = item
+    """The reader checks last, those of each page one after the other, in page order: they change the
+    scheme and width of the page the other checks loaded (``site_checks.reader``), so each page is
+    reset once at most. Every other test keeps its order."""
+    readers = [item for item in items if "reader" in getattr(item, "fixturenames", ())]
+    if not readers:
+        return
+    order = {name: k for k, name in enumerate(dict.fromkeys(item.callspec.params["name"] for item in readers))}
+    rest = [item for item in items if "reader" not in getattr(item, "fixturenames", ())]
+    items[:] = rest + sorted(readers, key=lambda item: order[item.callspec.params["name"]])
 
 
 # ----------------------------------------------------------------------------- summary line for CI

@@ -386,35 +386,27 @@ SEVERE = ("serious", "critical")
 #: axe's default rules (WCAG 2.x A/AA and best practices) plus this experimental one, which names
 #: controls whose accessible name does not contain their visible text
 AXE_OPTIONS = {"resultTypes": ["violations"], "rules": {"label-content-name-mismatch": {"enabled": True}}}
-#: the reader checks: a process of their own (scripts/browser.sh), one more load of every page
-READERS = pytest.mark.xdist_group("readers")
 #: the width of the reader checks' page; the checks at phone width narrow that page's viewport
 READER_WIDTH = 1280
 
 
-@pytest.fixture(scope="module")
-def reader(browser, typeset, base_url: str):
+@pytest.fixture
+def reader(pages):
     """``reader(name, scheme, width)``: the page ``name`` as a reader with that colour scheme and window width
-    sees it. Each page is loaded once for all its reader checks (light, 1280 px; the checks of one page run
-    one after the other, :func:`conftest.pytest_collection_modifyitems`), then the scheme and width change
-    on it, as when a reader's system turns dark or a window narrows: the theme follows the system's scheme
-    ("auto" mode) and the layout the window. Loading anew for each would typeset the math four times."""
-    ctx = browser.new_context(color_scheme="light", viewport={"width": READER_WIDTH, "height": 900})
-    held: dict = {}
-
+    sees it: the page the site checks loaded (:func:`conftest.pages`), after them (the reader checks come
+    last, page by page: :func:`conftest.pytest_collection_modifyitems`), its scheme and width changed as
+    when a reader's system turns dark or a window narrows: the theme follows the system's scheme ("auto"
+    mode) and the layout the window. Loading it anew would typeset its math again."""
     def get(name: str, scheme: str = "light", width: int = READER_WIDTH):
-        if held.get("name") != name:
-            if held:
-                held["page"].close()
-            held.update(name=name, page=_open(ctx, base_url, name, typeset))
-        page = held["page"]
+        got = pages(name)
+        got.changed = True   # the next load(name) puts it back to light and its own width
+        page = got.page
         page.emulate_media(color_scheme=scheme)
         page.wait_for_function("s => document.documentElement.dataset.theme === s", arg=scheme)
         page.set_viewport_size({"width": width, "height": 900})
         return page
 
-    yield get
-    ctx.close()
+    return get
 
 
 def _open(ctx, base_url: str, name: str, typeset):
@@ -425,7 +417,6 @@ def _open(ctx, base_url: str, name: str, typeset):
     return page
 
 
-@READERS
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("name", PAGES)
 def test_accessibility(reader, name: str, scheme: str) -> None:
@@ -476,7 +467,6 @@ _LAYOUT_JS = """() => {
 }"""
 
 
-@READERS
 @pytest.mark.parametrize("width", [390, READER_WIDTH])
 @pytest.mark.parametrize("name", PAGES)
 def test_nothing_cut(reader, name: str, width: int) -> None:
@@ -504,7 +494,6 @@ def _tab_to(page, selector: str, limit: int = 800) -> int:
     raise AssertionError(f"{limit} presses of Tab never reached {selector}")
 
 
-@READERS
 def test_explorers_from_the_keyboard(browser, typeset, base_url: str) -> None:
     """With the keyboard alone: Tab reaches an explorer's slider on chapter 3 and the arrow keys
     change its frame; Tab reaches the chapter-5 animation's Play button and Enter plays it."""
