@@ -15,12 +15,17 @@ venv: $(VENV)/.stamp
 
 # (Re)install when requirements.txt or pyproject.toml change. uv installs the same pinned set as
 # pip in seconds, not minutes (measured on a fresh venv: 8 s against 169 s; identical `pip freeze`).
+# Bytecode is compiled at install (pip does it, uv only when asked): where PYTHONDONTWRITEBYTECODE is
+# set, as on this CI machine, every process would otherwise compile numpy, scipy, matplotlib, IPython
+# ... from source, each kernel and each test subprocess again (importing the stack: 6.4 CPU-s, 2.0
+# with bytecode; the unit tests: 389 CPU-s, 311 with it). Compiling costs about 36 CPU-s once.
 UV := uv==0.13.15
 $(VENV)/.stamp: $(ROOT)/requirements.txt $(ROOT)/pyproject.toml
 	test -x $(BIN)/python || python3 -m venv $(VENV)
 	test -x $(BIN)/uv || $(BIN)/pip install --disable-pip-version-check -q $(UV)
-	$(BIN)/uv pip install -q --python $(BIN)/python -r $(ROOT)/requirements.txt
+	$(BIN)/uv pip install -q --compile-bytecode --python $(BIN)/python -r $(ROOT)/requirements.txt
 	$(BIN)/uv pip install -q --python $(BIN)/python -e $(ROOT)
+	$(BIN)/python -m compileall -q $(ROOT)/pputils
 	touch $@
 
 # Offline copies of MathJax, require.js and the ipywidgets html-manager (npm).
