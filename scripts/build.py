@@ -13,7 +13,8 @@ groups the pages in alphabetical chunks (chapters 2 to 6 in one chunk). This scr
 two kernels run at once. The book's extensions declare themselves parallel-safe, except
 jupyter-book's ``sphinx_multitoc_numbering``, which numbers the sections once every page is read
 (in the main process: :data:`UNDECLARED_SAFE`); the cross-notebook glue is resolved after
-all pages are read too. ``PP_BUILD_JOBS=1`` builds serially.
+all pages are read too. ``PP_BUILD_JOBS=1`` builds serially. With two kernels at once, each draws its
+explorers' frames itself (``PPUTILS_EXPLORER_JOBS=1`` unless set).
 """
 from __future__ import annotations
 
@@ -65,6 +66,10 @@ def with_jobs(build_sphinx, jobs: int):
 if __name__ == "__main__":
     jobs = int(os.environ.get("PP_BUILD_JOBS") or min(2, os.cpu_count() or 1))
     if jobs > 1:
+        # the kernels render explorer frames in their own process: with two notebooks at once both cores
+        # are busy, and forking frame workers only adds work (ch3 and ch4 side by side: 304-319 CPU-s and
+        # 161-169 s with one process per kernel, 344-352 CPU-s and 180-183 s with two)
+        os.environ.setdefault("PPUTILS_EXPLORER_JOBS", "1")
         sphinx.builders.make_chunks = one_page_per_task
         Sphinx.is_parallel_allowed = declare_safe(Sphinx.is_parallel_allowed)
         jupyter_book.sphinx.build_sphinx = with_jobs(jupyter_book.sphinx.build_sphinx, jobs)

@@ -331,10 +331,9 @@ def _render_all(jobs: list) -> list:
     The first job is drawn here first. The others are drawn in runs of :data:`CHUNK`, each
     starting from the first frame's layout; a frame that does not fit the layout it is given
     lays itself out and hands that layout to the rest of its run (:func:`draw`). The runs are
-    the same however many processes draw them, so the frames are too. The book build
-    executes two notebooks at a time, and the runs of one explorer go to forked workers
-    (``PPUTILS_EXPLORER_JOBS``, default 2); one process when the figure cannot be pickled
-    or fork is unavailable.
+    the same however many processes draw them, so the frames are too. The runs go to forked
+    workers (``PPUTILS_EXPLORER_JOBS``, default 2; the book build, which executes two notebooks
+    at a time, sets 1); one process when the figure cannot be pickled or fork is unavailable.
     """
     import multiprocessing
     import pickle
