@@ -8,10 +8,10 @@ What it does, as a student would after ``make lab``: start JupyterLab (token, no
 127.0.0.1, copies of the book's notebooks in a temporary folder so the checkout is never
 written), open them in Debian's chromium and
 
-* save chapter 3 unchanged: the same bytes (``git status`` stays clean after a session);
 * every notebook, one after the other: opened without running, the prose is rendered MyST with its
   computed numbers (saved in the markdown cells with the outputs) and figure numbers, the
-  exercises' solutions are collapsed. Every chapter and the own-law page are then run whole (*Run
+  exercises' solutions are collapsed. Chapter 3, saved unchanged once its kernel has started, is the
+  same bytes (``git status`` stays clean after a session). Every chapter and the own-law page are then run whole (*Run
   All*): no cell fails, the kernel re-evaluates every number of the prose and the page reads the
   same. The appendices and the other pages are opened and read only (the book build executes
   every notebook once, and nbval compares that run with the saved outputs). Then one control of
@@ -145,23 +145,6 @@ def _is_figure(src: str) -> bool:
     return src.startswith(("data:image/png", "blob:"))
 
 
-@pytest.mark.xdist_group("lab-2")
-def test_open_and_save_changes_no_byte(lab, browser):
-    """Opening the chapter (its kernel starts) and saving it unchanged rewrites the same bytes:
-    ``git status`` stays clean after a JupyterLab session."""
-    url, token, book = lab
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
-    page.goto(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}", wait_until="domcontentloaded")
-    page.wait_for_function("(() => { const k = window.jupyterapp && jupyterapp.shell.currentWidget &&"
-                           " jupyterapp.shell.currentWidget.sessionContext.session?.kernel;"
-                           " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
-    _await_js(page, "async () => { await jupyterapp.commands.execute('docmanager:save'); }")
-    page.wait_for_timeout(2000)
-    saved = (book / NOTEBOOK.name).read_bytes()
-    page.close()
-    assert saved == NOTEBOOK.read_bytes(), "JupyterLab rewrote the notebook on save"
-
-
 #: MyST that must never show as text in a rendered markdown cell
 RAW_MYST = ("{glue", "{eval}", ":::{", "```{", ":label:", ":class:", "{numref}", "{cite}", "{ref}")
 
@@ -191,7 +174,7 @@ def lab_page(lab, browser):
 
 #: the JupyterLab tests on two processes, each with its own JupyterLab (scripts/browser.sh: pytest-xdist
 #: --dist loadgroup), in two groups of about equal length: chapter 4 (the longest, about 300 s on a busy
-#: machine) and the short pages; chapters 2, 3 and 5 and the save test
+#: machine) and the short pages; chapters 2, 3 and 5
 LAB_1 = {"ch4_time_varying.ipynb", "ch6_conclusions.ipynb", "own_law.ipynb", "api.ipynb", "cite.ipynb",
          "appendix_claims.ipynb", "appendix_montecarlo.ipynb", "appendix_verification.ipynb",
          "beyond_limits.ipynb", "beyond_ros_tv.ipynb"}
@@ -199,7 +182,7 @@ LAB_1 = {"ch4_time_varying.ipynb", "ch6_conclusions.ipynb", "own_law.ipynb", "ap
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xdist_group("lab-1" if n in LAB_1 else "lab-2"))
                                   for n in CHAPTERS])
-def test_every_notebook_in_jupyterlab(lab_page, name):
+def test_every_notebook_in_jupyterlab(lab, lab_page, name):
     """Each notebook as a student meets it in JupyterLab. Opened, before anything runs: the markdown is
     rendered MyST, every computed number of the prose shows its value (kept in the cell's metadata with
     the saved outputs, :func:`pputils.claims.inline.expression_results`), every figure reference its
@@ -232,6 +215,15 @@ def test_every_notebook_in_jupyterlab(lab_page, name):
 
         page.wait_for_function("(() => { const k = window.ppOpened.sessionContext.session?.kernel;"
                                " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
+        if name == NOTEBOOK.name:   # saved unchanged, as opened: the same bytes (git status stays clean)
+            copy = lab[2] / name
+            before = copy.stat().st_mtime_ns
+            _await_js(page, "async () => { await window.ppOpened.context.save(); }")
+            deadline = time.monotonic() + 30
+            while copy.stat().st_mtime_ns == before and time.monotonic() < deadline:
+                time.sleep(0.2)
+            assert copy.stat().st_mtime_ns != before, "JupyterLab did not save the notebook"
+            assert copy.read_bytes() == NOTEBOOK.read_bytes(), "JupyterLab rewrote the notebook on save"
         explorers = [i for i, c in enumerate(cells) if c["cell_type"] == "code" and "explore(" in "".join(c["source"])]
         errors = page.locator(f"#{panel} .jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr'],"
                               f" #{panel} [data-mime-type='application/vnd.jupyter.error']")
