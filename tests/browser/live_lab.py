@@ -13,7 +13,7 @@ written), open them in Debian's chromium and
   exercises' solutions are collapsed. Chapter 3, saved unchanged once its kernel has started, is the
   same bytes (``git status`` stays clean after a session). Every chapter and the own-law page are then run whole (*Run
   All*): no cell fails, the kernel re-evaluates every number of the prose and the page reads the
-  same. The appendices and the other pages are opened and read only (the book build executes
+  same. The appendices and the other pages are opened with no kernel and read only (the book build executes
   every notebook once, and nbval compares that run with the saved outputs). Then one control of
   each live explorer (33 in chapters 2-5) is moved with the keyboard and its figure changes (the
   explorer was built in an earlier cell: the inline backend's end-of-cell handling is crossed, as a
@@ -194,9 +194,11 @@ def test_every_notebook_in_jupyterlab(lab, lab_page, name):
     cells = json.loads((NOTEBOOK.parent / name).read_text())["cells"]
     prose = "".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
     n_md = sum(c["cell_type"] == "markdown" for c in cells)
-    panel = _await_js(page, "async (path) => { const w = await jupyterapp.commands.execute('docmanager:open',"
-                          " {path, kernel: {name: 'python3'}}); await w.context.ready; window.ppOpened = w;"
-                          " return w.id; }", name)   # kept: a page without focus has no currentWidget
+    # a notebook that is only read opens with no kernel ("Notebook (no kernel)" of the file browser)
+    panel = _await_js(page, "async ([path, run]) => { const w = await jupyterapp.commands.execute('docmanager:open',"
+                          " {path, kernel: {name: 'python3'}, kernelPreference: {shouldStart: run}});"
+                          " await w.context.ready; window.ppOpened = w; return w.id; }",
+                      [name, name in RUN_ALL])   # kept: a page without focus has no currentWidget
     md = f"#{panel} .jp-MarkdownCell .myst"   # this notebook's cells only
     page.wait_for_function(f"(() => {{ const m = [...document.querySelectorAll('{md}')];"
                            f" return m.length >= {n_md} && m.every(e => e.innerText.trim().length > 0); }})()",
@@ -213,8 +215,9 @@ def test_every_notebook_in_jupyterlab(lab, lab_page, name):
         assert len(values) == prose.count("{eval}`"), f"{name}: an expression without its saved value"
         _assert_reads(name, "opened", opened, prose)
 
-        page.wait_for_function("(() => { const k = window.ppOpened.sessionContext.session?.kernel;"
-                               " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
+        if name in RUN_ALL:
+            page.wait_for_function("(() => { const k = window.ppOpened.sessionContext.session?.kernel;"
+                                   " return k && k.status === 'idle'; })()", timeout=RUN_TIMEOUT_MS)
         if name == NOTEBOOK.name:   # saved unchanged, as opened: the same bytes (git status stays clean)
             copy = lab[2] / name
             before = copy.stat().st_mtime_ns
