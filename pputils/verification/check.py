@@ -136,7 +136,8 @@ def _text(kind: str, d: dict | None) -> list[str]:
     head = f"{d['settled']:,} of {d['starts']:,} starts settle within {d['horizon']:g} s" + \
         (f" (median {_fmt(d['median_settling_time'])} s, largest final error {_fmt(d['largest_final_error'])})"
          if d["settled"] else "")
-    spent = [f"{d['unfinished']:,} runs unfinished, budget spent: {d['budget_spent']}"] if d["budget_spent"] else []
+    n = d["unfinished"]
+    spent = [f"{n:,} run{'' if n == 1 else 's'} unfinished, budget spent: {d['budget_spent']}"] if d["budget_spent"] else []
     return [head] + spent + [f"start {c['q0']} does not settle (final error {_fmt(c['final_error'])})" for c in d["not_settled"]]
 
 
