@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The browser suite: tests/browser/site_checks.py against the built site in _build/html, and
 # tests/browser/live_lab.py (JupyterLab: every notebook opened and read, the chapters run whole, one control of each explorer moved live):
-# Debian's chromium driven by Playwright, the network off (unshare -n, loopback up), on three processes.
+# Debian's chromium driven by Playwright, the network off (unshare -n, loopback up), on two processes.
 # Installs chromium with apt when it is missing and we are root; otherwise fails clearly.
 # Extra arguments go to pytest (e.g. -k ch3). Last line: "browser: N passed, M failed".
 set -euo pipefail
@@ -24,11 +24,10 @@ if ! command -v chromium >/dev/null; then
 fi
 
 # site_checks.py: the built site; live_lab.py: JupyterLab on copies of the notebooks
-# three processes, one per group (pytest-xdist --dist loadgroup): the site checks (the reader checks,
-# axe-core and layout, last, on the pages the others loaded), and the JupyterLab tests in two halves,
-# each half with its own JupyterLab;
+# two processes, one per group (pytest-xdist --dist loadgroup): the site checks (the reader checks,
+# axe-core and layout, last, on the pages the others loaded), and the JupyterLab tests;
 # each waits on its browser or kernel much of the time
-suite="$bin/pytest -p no:cacheprovider -q -n 3 --dist loadgroup --durations=15 tests/browser/site_checks.py tests/browser/live_lab.py $*"
+suite="$bin/pytest -p no:cacheprovider -q -n 2 --dist loadgroup --durations=15 tests/browser/site_checks.py tests/browser/live_lab.py $*"
 if command -v ip >/dev/null && unshare -n true 2>/dev/null; then
   unshare -n sh -c "ip link set lo up && $suite"
 else

@@ -172,16 +172,13 @@ def lab_page(lab, browser):
     page.close()
 
 
-#: the JupyterLab tests on two processes, each with its own JupyterLab (scripts/browser.sh: pytest-xdist
-#: --dist loadgroup), in two groups of about equal length: chapter 4 (the longest, about 300 s on a busy
-#: machine) and the short pages; chapters 2, 3 and 5
-LAB_1 = {"ch4_time_varying.ipynb", "ch6_conclusions.ipynb", "own_law.ipynb", "api.ipynb", "cite.ipynb",
-         "appendix_claims.ipynb", "appendix_montecarlo.ipynb", "appendix_verification.ipynb",
-         "beyond_limits.ipynb", "beyond_ros_tv.ipynb"}
+#: the JupyterLab tests in one process with one JupyterLab and one page (scripts/browser.sh: pytest-xdist
+#: --dist loadgroup), beside the site checks: a second JupyterLab, browser and app load cost more CPU
+#: than they save in time on 2 cores that the unit tests keep busy
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xdist_group("lab-1" if n in LAB_1 else "lab-2"))
-                                  for n in CHAPTERS])
+@pytest.mark.parametrize("name", CHAPTERS)
+@pytest.mark.xdist_group("lab")
 def test_every_notebook_in_jupyterlab(lab, lab_page, name):
     """Each notebook as a student meets it in JupyterLab. Opened, before anything runs: the markdown is
     rendered MyST, every computed number of the prose shows its value (kept in the cell's metadata with
